@@ -122,10 +122,11 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 configure_file(bench/src/paper_tables_data.cpp.in
   ${CMAKE_CURRENT_BINARY_DIR}/paper_tables_data.cpp @ONLY)
 add_library(${PROJECT_NAME}_bench bench/src/trial_runner.cpp bench/src/bench_report.cpp
+  bench/src/controller_config.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/paper_tables_data.cpp)
 target_include_directories(${PROJECT_NAME}_bench PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/bench/src>)
-target_link_libraries(${PROJECT_NAME}_bench PUBLIC ${PROJECT_NAME}_sim)
+target_link_libraries(${PROJECT_NAME}_bench PUBLIC ${PROJECT_NAME}_sim PRIVATE ${YAML_CPP_LIBRARIES})
 add_executable(grasp_bench bench/grasp_bench_main.cpp)
 target_link_libraries(grasp_bench ${PROJECT_NAME}_bench)
 target_compile_definitions(grasp_bench PRIVATE
@@ -254,4 +255,10 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_bench_report PRIVATE
     RGP_GRASP_BENCH="$<TARGET_FILE:grasp_bench>")
   add_dependencies(test_bench_report grasp_bench)
+  catkin_add_gtest(test_controller_config test/unit/test_controller_config.cpp)
+  target_link_libraries(test_controller_config ${PROJECT_NAME}_bench ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_controller_config PRIVATE
+    RGP_GRASP_BENCH="$<TARGET_FILE:grasp_bench>"
+    RGP_DEFAULT_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/config/grasp_primitive.yaml")
+  add_dependencies(test_controller_config grasp_bench)
 endif()

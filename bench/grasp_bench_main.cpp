@@ -16,6 +16,9 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
+#include <deque>
+#include <random>
 #include <chrono>
 #include <cinttypes>
 #include <cstdio>
@@ -67,6 +70,19 @@ const char* const kUsage =
     "  --objects FILE.yaml          add user objects (DESIGN.md schema)\n"
     "  --conditions FILE.yaml       add user error conditions (DESIGN.md schema); they run by\n"
     "                               default unless --condition names the conditions to run\n"
+"  --monte-carlo N              instead of the named conditions: N trials per object and\n"
+    "                               controller, each with its own random error: a rotation of\n"
+    "                               uniform magnitude in [0, --max-rot] about a random axis\n"
+    "                               (no Z part for cylinders) and a translation of uniform\n"
+    "                               magnitude in [0, --max-trans] along a random direction;\n"
+    "                               the condition name records them (mc_rDEG_tFRAC_K) and the\n"
+    "                               report adds success against error magnitude\n"
+    "  --max-rot DEG                (default 20)\n"
+    "  --max-trans FRAC             fraction of the object's extent per axis (default 0.4)\n"
+    "  --controller-config FILE     controller thresholds: the robust:/naive: maps of the node's\n"
+    "                               parameter file (config/grasp_primitive.yaml)\n"
+    "  --set SECTION.FIELD=VALUE    override one threshold, e.g. --set robust.align_about_x=true\n"
+    "                               (repeatable; applied after --controller-config)\n"
     "  --no-plots                   do not call scripts/plot_results.py\n"
     "  --trace                      print every controller phase change (use with --jobs 1)\n"
     "  --transport inprocess        the default and, for now, the only transport\n"
@@ -91,7 +107,14 @@ struct Options {
   bool trace = false;
   std::string out_dir;
   std::string objects_file;
+  std::string controller_config_file;
+  std::vector<std::string> settings;
+  int monte_carlo = 0;         ///< trials per object and controller with random errors
+  double max_rot_deg = 20.0;   ///< their rotation magnitude: uniform in [0, max]
+  double max_trans_frac = 0.4; ///< their translation magnitude (fraction of the extent)
 };
+
+rgb::ControllerConfigs g_controllers;  // set once in main, before any worker is forked
 
 [[noreturn]] void usageError(const std::string& what) {
   std::fprintf(stderr, "grasp_bench: %s (see --help)\n", what.c_str());
@@ -107,6 +130,16 @@ std::vector<std::string> splitList(const std::string& s, const std::string& opti
     v.push_back(item);
   }
   if (v.empty()) usageError(option + ": needs at least one name");
+  return v;
+}
+
+double parseReal(const std::string& s, const std::string& option, double min, double max) {
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0' || errno != 0 || !std::isfinite(v) || v < min || v > max)
+    usageError(option + ": expected a number in [" + std::to_string(min) + ", " +
+               std::to_string(max) + "], got '" + s + "'");
   return v;
 }
 
@@ -191,6 +224,16 @@ Options parseArgs(int argc, char** argv) {
                    "lockstep; see docs/action_server.md); use --transport inprocess");
       if (transport != "inprocess")
         usageError("--transport: expected inprocess or ros, got '" + transport + "'");
+    } else if (arg == "--monte-carlo") {
+      o.monte_carlo = static_cast<int>(parseInt(next(), arg, 1, 1000000));
+    } else if (arg == "--max-rot") {
+      o.max_rot_deg = parseReal(next(), arg, 0.0, 90.0);
+    } else if (arg == "--max-trans") {
+      o.max_trans_frac = parseReal(next(), arg, 0.0, 1.0);
+    } else if (arg == "--controller-config") {
+      o.controller_config_file = next();
+    } else if (arg == "--set") {
+      o.settings.push_back(next());
     } else if (arg == "--trace") {
       o.trace = true;
     } else {
@@ -211,6 +254,7 @@ rgb::TrialResult runJob(const Job& job, uint64_t bench_seed, bool trace) {
   const uint64_t seed =
       rgb::trialSeed(bench_seed, job.object->name, job.condition->name, job.controller, job.trial);
   rgb::RunnerConfig config;
+  config.controllers = g_controllers;
   if (trace) config.trace = stderr;
   try {
     const rgs::TrialSetup setup = rgs::makeTrial(*job.object, *job.condition, job.controller, seed,
@@ -496,6 +540,18 @@ int main(int argc, char** argv) {
       usageError(std::string("--objects: ") + e.what());
     }
   }
+  if (!opt.controller_config_file.empty()) {
+    const std::string err = rgb::loadControllerConfigFile(opt.controller_config_file, &g_controllers);
+    if (!err.empty()) usageError("--controller-config: " + err);
+  }
+  for (const auto& setting : opt.settings) {
+    const std::string err = rgb::applyControllerSetting(setting, &g_controllers);
+    if (!err.empty()) usageError(err);
+  }
+  {
+    const std::string err = rgb::validateControllerConfigs(g_controllers);
+    if (!err.empty()) usageError("controller config: " + err);
+  }
   std::vector<rgs::ErrorCondition> conditions = rgs::paperConditions();
   std::vector<std::string> user_conditions;
   if (!opt.conditions_file.empty()) {
@@ -557,7 +613,48 @@ int main(int argc, char** argv) {
   // every N-th job of it. Output order does not depend on it (rows are sorted canonically).
   std::vector<Job> all_jobs;
   std::vector<std::string> skipped;
+  // Monte Carlo: one condition per object and trial, its error drawn from the bench seed and
+  // the object's name (independent of the other options); conditions live in a deque so that
+  // the jobs can point at them.
+  std::deque<rgs::ErrorCondition> mc_conditions;
+  if (opt.monte_carlo > 0) {
+    for (const auto* o : objects) {
+      const bool symmetric_z = o->shape == rgs::ObjectSpec::Shape::kCylinder;
+      for (int k = 0; k < opt.monte_carlo; ++k) {
+        std::mt19937_64 rng(rgb::trialSeed(opt.seed, o->name, "monte_carlo",
+                                           rgp::ControllerType::kRobust, k));
+        // Own uniform and Gaussian draws (the std distributions differ between libraries).
+        auto unit = [](std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; };
+        auto gauss = [&](std::mt19937_64& g) {
+          const double u1 = 1.0 - unit(g), u2 = unit(g);
+          return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+        };
+        auto direction = [&](bool drop_z) {
+          Eigen::Vector3d d;
+          do {
+            d = Eigen::Vector3d(gauss(rng), gauss(rng), drop_z ? 0.0 : gauss(rng));
+          } while (d.norm() < 1e-6);
+          return d.normalized();
+        };
+        const double rot = opt.max_rot_deg * unit(rng);
+        const Eigen::Vector3d rot_axis = direction(symmetric_z);
+        const double trans = opt.max_trans_frac * unit(rng);
+        const Eigen::Vector3d trans_dir = direction(false);
+        rgs::ErrorCondition c;
+        char name[64];
+        std::snprintf(name, sizeof(name), "mc_r%.1f_t%.3f_%d", rot, trans, k);
+        c.name = name;
+        // Per-axis magnitudes; makeTrial draws each axis's sign, which keeps the magnitude.
+        c.rotation_deg = rot * rot_axis.cwiseAbs();
+        c.translation_frac = trans * trans_dir.cwiseAbs();
+        c.trials = 1;
+        mc_conditions.push_back(c);
+        for (auto ctl : opt.controllers) all_jobs.push_back({o, &mc_conditions.back(), ctl, 0});
+      }
+    }
+  }
   for (const auto* o : objects) {
+    if (opt.monte_carlo > 0) break;
     for (const auto* c : conds) {
       if (!rgs::applicable(*c, *o)) {
         skipped.push_back(o->name + " x " + c->name);

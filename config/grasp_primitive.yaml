@@ -44,6 +44,8 @@ robust:
   contact_strain_nm: 0.05
   open_step_rad: 0.2617993878
   inward_pad_rad: 1.0471975512
+  enclosing_pad_rad: 1.5707963268
+  inward_max_push_n: 4.0
   carried_push_s: 0.25
   settle_push_margin_n: 1.0
   z_aligned_rad: 0.0436332313
@@ -55,6 +57,7 @@ robust:
   force_reached_fraction: 0.9
   min_lifted_weight_n: 0.3
   evaluate_time_s: 0.4
+  evaluate_probe_m: 0.005
   adduction_rad: 0.0872664626
   spherical_spread_rad: 1.0471975512
   object_lost_down_m: 0.02
@@ -69,6 +72,7 @@ robust:
   max_parallel_retries: 3
   max_centring_moves: 2
   max_reflexes: 4
+  align_about_x: false
 naive:
   hand_max_fingertip_force_n: 15.0
   max_approach_distance_m: 0.5

@@ -6,11 +6,15 @@ package is needed.
     /usr/bin/python3 scripts/plot_results.py DIR
 
 reads DIR/trials.csv and writes DIR/success_by_condition.png (all objects pooled) and
-DIR/success_by_condition_<object>.png (one per object). grasp_bench --out DIR calls it.
+DIR/success_by_condition_<object>.png (one per object), and DIR/success_by_magnitude.png:
+success against the error's magnitude (the paper's conditions grouped by their per-axis
+magnitude, Monte Carlo trials mc_rDEG_tFRAC_K binned by 5 deg and 0.1). grasp_bench --out DIR
+calls it.
 """
 import csv
 import math
 import os
+import re
 import struct
 import sys
 import zlib
@@ -177,6 +181,43 @@ def main(argv):
         p = os.path.join(out, "success_by_condition_%s.png" % o)
         plot(tally(lambda r, o=o: r["object"] == o), conditions, controllers,
              "SUCCESS PER CONDITION, %s (WILSON 95%%)" % o, p)
+        written.append(p)
+    # Success against error magnitude: a label per magnitude group, in increasing order.
+    def magnitude(cond):
+        m = re.match(r"mc_r([0-9.]+)_t([0-9.]+)_\d+$", cond)
+        if m:
+            rot, trans = float(m.group(1)), float(m.group(2))
+            # The larger of the two, each relative to its bench maximum (20 deg, 0.4).
+            if rot / 20.0 >= trans / 0.4:
+                b = int(rot // 5)
+                return (1, b, "ROT %d-%d" % (5 * b, 5 * b + 5))
+            b = int(trans // 0.1)
+            return (2, b, "TRANS %.1f-%.1f" % (0.1 * b, 0.1 * b + 0.1))
+        m = re.match(r"rot(\d+)_", cond)
+        if m:
+            return (1, int(m.group(1)) // 5, "ROT %s" % m.group(1))
+        m = re.match(r"trans(\d+)_", cond)
+        if m:
+            return (2, int(m.group(1)) // 10, "TRANS %.1f" % (int(m.group(1)) / 100.0))
+        if cond == "optimal":
+            return (0, 0, "OPTIMAL")
+        return None
+
+    groups = {}
+    for r in rows:
+        g = magnitude(r["condition"])
+        if g is None:
+            continue
+        k = (g[2], r["controller"])
+        n, t = groups.get(k, (0, 0))
+        groups[k] = (n + (r["success"] == "1"), t + 1)
+        groups.setdefault(("__order__", g[2]), g)
+    labels = sorted({g[2]: g for (lab, _), g in groups.items() if lab == "__order__"}.values())
+    cells = {k: v for k, v in groups.items() if k[0] != "__order__"}
+    if labels:
+        p = os.path.join(out, "success_by_magnitude.png")
+        plot(cells, [g[2] for g in labels], controllers,
+             "SUCCESS AGAINST ERROR MAGNITUDE (WILSON 95%)", p)
         written.append(p)
     print("wrote " + ", ".join(written))
     return 0

@@ -554,6 +554,7 @@ std::string renderReport(const TrialsCsv& csv, const ReportInfo& info, const Pap
   for (size_t i = 0; i < short_names.size(); ++i) md << "|---";
   md << "|\n";
   for (const CellKey& k : order) {
+    if (std::get<2>(k).rfind("mc_r", 0) == 0) continue;  // Monte Carlo: binned below
     const Cell& c = cells.at(k);
     const Interval w = wilson(c.n, c.total);
     const PaperCell* p = paper.cell(std::get<0>(k), std::get<1>(k), std::get<2>(k));
@@ -600,6 +601,62 @@ std::string renderReport(const TrialsCsv& csv, const ReportInfo& info, const Pap
     md << " |\n";
   }
   md << "\n";
+
+  // Monte Carlo trials (condition mc_rDEG_tFRAC_K): success against error magnitude.
+  {
+    struct Bin {
+      int n = 0, total = 0;
+    };
+    std::map<std::pair<std::string, int>, Bin> by_rot, by_trans;  // (controller, bin)
+    int mc_rows = 0;
+    for (const TrialRow& r : csv.rows) {
+      double rot = 0.0, trans = 0.0;
+      int k = 0;
+      if (std::sscanf(r.condition.c_str(), "mc_r%lf_t%lf_%d", &rot, &trans, &k) != 3) continue;
+      ++mc_rows;
+      Bin& a = by_rot[{r.controller, static_cast<int>(rot / 5.0)}];
+      Bin& b = by_trans[{r.controller, static_cast<int>(trans / 0.1)}];
+      a.n += r.success;
+      ++a.total;
+      b.n += r.success;
+      ++b.total;
+    }
+    if (mc_rows > 0) {
+      md << "## Success against error magnitude (Monte Carlo, " << mc_rows
+         << " trials)\n\nEach trial has a random rotation error (uniform magnitude, random axis; "
+            "no Z part for cylinders) and a random translation error (uniform magnitude as a "
+            "fraction of the object's extent, random direction); bins by each magnitude, all "
+            "objects. Cells: `successes/trials (rate) [Wilson 95 %]`.\n\n";
+      auto table = [&](const std::map<std::pair<std::string, int>, Bin>& bins,
+                       const std::string& what, double width, int digits) {
+        std::set<int> keys;
+        for (const auto& [k, b] : bins) keys.insert(k.second);
+        md << "| " << what;
+        for (const auto& ctl : ctls) md << " | " << ctl;
+        md << " |\n|---";
+        for (size_t i = 0; i < ctls.size(); ++i) md << "|---";
+        md << "|\n";
+        for (int key : keys) {
+          md << "| " << fixed(key * width, digits) << "–" << fixed((key + 1) * width, digits);
+          for (const auto& ctl : ctls) {
+            auto it = bins.find({ctl, key});
+            if (it == bins.end()) {
+              md << " | –";
+              continue;
+            }
+            const Interval w = wilson(it->second.n, it->second.total);
+            md << " | " << it->second.n << "/" << it->second.total << " ("
+               << pct(double(it->second.n) / it->second.total) << ") [" << fixed(100 * w.lo, 0)
+               << "–" << fixed(100 * w.hi, 0) << "]";
+          }
+          md << " |\n";
+        }
+        md << "\n";
+      };
+      table(by_rot, "rotation error (deg)", 5.0, 0);
+      table(by_trans, "translation error (fraction)", 0.1, 1);
+    }
+  }
 
   // Median time to lift per controller and object (successful trials).
   md << "## Median time to lift (s, successful trials)\n\n| object";

@@ -30,13 +30,14 @@ std::string RunnerConfig::validate() const {
   return "";
 }
 
-std::unique_ptr<GraspController> makeController(ControllerType type) {
+std::unique_ptr<GraspController> makeController(ControllerType type,
+                                                const ControllerConfigs& configs) {
   switch (type) {
     case ControllerType::kNaive:
-      return std::make_unique<NaiveController>();
+      return std::make_unique<NaiveController>(configs.naive);
     case ControllerType::kRobust:
 #ifdef RGP_HAVE_ROBUST_CONTROLLER
-      return std::make_unique<RobustController>();
+      return std::make_unique<RobustController>(configs.robust);
 #else
       return nullptr;
 #endif
@@ -102,7 +103,7 @@ TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const Runner
     r.message = "runner config: " + cfg_err;
     return r;
   }
-  std::unique_ptr<GraspController> controller = makeController(setup.controller);
+  std::unique_ptr<GraspController> controller = makeController(setup.controller, config.controllers);
   if (!controller) {
     r.outcome = Outcome::kAborted;
     r.message = std::string(toString(setup.controller)) + " controller not built";

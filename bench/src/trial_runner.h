@@ -11,6 +11,7 @@
 #include "robust_grasp_primitive/core/grasp_controller.h"
 #include "robust_grasp_primitive/sim/sim_params.h"
 #include "robust_grasp_primitive/sim/trial.h"
+#include "controller_config.h"
 
 namespace robust_grasp_primitive {
 namespace bench {
@@ -28,6 +29,8 @@ struct RunnerConfig {
   /// When set, every phase change is printed here with its sim time and the object's true
   /// height (for diagnosing a trial; ground truth is only printed, never fed back).
   std::FILE* trace = nullptr;
+  /// The controllers' thresholds (default: their structs' defaults).
+  ControllerConfigs controllers;
 
   /// Empty when valid, else one line naming the field.
   std::string validate() const;
@@ -51,8 +54,10 @@ struct TrialResult {
   uint64_t sim_params_hash = 0;
 };
 
-/// The controller for `type`, or nullptr when it is not built into this binary.
-std::unique_ptr<GraspController> makeController(ControllerType type);
+/// The controller for `type` with its config from `configs`, or nullptr when it is not built
+/// into this binary. Throws std::invalid_argument for an invalid config.
+std::unique_ptr<GraspController> makeController(ControllerType type,
+                                                const ControllerConfigs& configs = {});
 
 /// Runs one trial to the end (controller done + hold, or timeout). Never throws for a bad
 /// trial: problems become outcome ABORTED / INVALID_GOAL with a message.

@@ -65,6 +65,9 @@ std::string RobustConfig::validate() const {
       {"contact_strain_nm", contact_strain_nm, 1e-3, 5.0},
       {"open_step_rad", open_step_rad, 1e-3, geometry.proximal_max_rad},
       {"inward_pad_rad", inward_pad_rad, 0.0, M_PI},
+      {"enclosing_pad_rad", enclosing_pad_rad, 0.0, M_PI},
+      {"inward_max_push_n", inward_max_push_n, 0.0, 100.0},
+      {"evaluate_probe_m", evaluate_probe_m, 0.0, 0.1},
       {"carried_push_s", carried_push_s, 0.0, 10.0},
       {"settle_push_margin_n", settle_push_margin_n, 0.0, 50.0},
       {"lost_confirm_s", lost_confirm_s, 0.0, 5.0},
@@ -372,7 +375,13 @@ bool RobustController::checkSensorHealth(double t) {
 }
 
 Eigen::Vector3d RobustController::taredForce() const {
-  return wrist_.wrench.force_n - tare_.force_n;
+  // Gravity-compensated tare: the tare reading is taken as the sensor's bias plus the free
+  // hand's weight, vertical in the world. When the palm has turned since (alignment, Z
+  // rotation), that weight reads differently in the sensor frame; subtract it as it reads now.
+  const Eigen::Vector3d weight_world(0.0, 0.0, (tare_orientation_ * tare_.force_n).z());
+  const Eigen::Vector3d expected = tare_.force_n + commanded_.orientation.inverse() * weight_world -
+                                   tare_orientation_.inverse() * weight_world;
+  return wrist_.wrench.force_n - expected;
 }
 Eigen::Vector3d RobustController::taredTorque() const {
   return wrist_.wrench.torque_nm - tare_.torque_nm;
@@ -513,6 +522,7 @@ bool RobustController::tareAveraged(double t) {
   if (t - sub_start_s_ < 1.5 * cfg_.tare_time_s) return false;
   tare_.force_n = tare_acc_.force_n / tare_samples_;
   tare_.torque_nm = tare_acc_.torque_nm / tare_samples_;
+  tare_orientation_ = commanded_.orientation;
   return true;
 }
 
@@ -709,9 +719,15 @@ void RobustController::tickClose(double t) {
   // the grasp and any push is its weight: retreating now would lift it. Pads that face the
   // approach direction (distal link within 60 deg of the palm plane) press on something
   // below instead, such as the table.
+  // A pad between 60 and 90 deg can also be a fingertip pressing down on the table or on a
+  // rim: it counts as holding only while the wrist is not pushed back hard. Beyond 90 deg the
+  // pad faces the palm: it can only be pressing on something the hand encloses.
   auto inward = [&](int f) {
     const FingerState& s = hand_.fingers[f];
-    return fingers_[f].contact && s.proximal_rad + s.distal_rad > cfg_.inward_pad_rad;
+    const double pad = s.proximal_rad + s.distal_rad;
+    return fingers_[f].contact &&
+           (pad > cfg_.enclosing_pad_rad ||
+            (pad > cfg_.inward_pad_rad && push_filtered_ < cfg_.inward_max_push_n));
   };
   // A push that stays while every finger is still and the hand keeps retreating comes with
   // the hand: the object is held (e.g. by the inner links, which no sensor on the pads sees).
@@ -1001,20 +1017,53 @@ void RobustController::tickLift(double t) {
 }
 
 void RobustController::tickEvaluate(double t) {
-  if (t - phase_start_s_ < 0.5 * cfg_.evaluate_time_s) return;  // let the lift settle
-  contact_acc_.force_n += commanded_.orientation * taredForce();
-  ++contact_samples_;
-  if (t - phase_start_s_ < cfg_.evaluate_time_s) return;
-  // The wrist was zeroed on the free hand: what it carries now beyond that is the object.
-  const double carried = contact_acc_.force_n.z() / contact_samples_;
-  status_.time_to_lift_s = phase_start_s_ - start_s_;
-  if (carried >= cfg_.min_lifted_weight_n)
-    finish(Outcome::kSucceeded, "lifted: the wrist carries " + num(carried) + " N more", t);
-  else
-    finish(Outcome::kNotLifted,
-           "lift: the wrist carries only " + num(carried) + " N more (need " +
-               num(cfg_.min_lifted_weight_n) + " N)",
-           t);
+  // Two readings of what the wrist carries beyond the free hand (zeroed on it): after the
+  // lift, and again after moving back down a little. A lifted object weighs the same both
+  // times. Fingers that slid along an object still standing on the table read their friction
+  // instead, and that drag turns round with the motion (paper: the object must be lifted).
+  const double half = 0.5 * cfg_.evaluate_time_s;
+  if (sub_ == 0 || sub_ == 2) {
+    if (!motion_.finished(t)) {
+      sub_start_s_ = t;
+      return;
+    }
+    if (t - sub_start_s_ < half) return;  // let the motion settle
+    contact_acc_.force_n += commanded_.orientation * taredForce();
+    ++contact_samples_;
+    if (t - sub_start_s_ < cfg_.evaluate_time_s) return;
+    const double carried = contact_acc_.force_n.z() / contact_samples_;
+    contact_acc_ = Wrench{};
+    contact_samples_ = 0;
+    if (sub_ == 0) {
+      status_.time_to_lift_s = phase_start_s_ - start_s_;
+      carried_up_n_ = carried;
+      if (carried < cfg_.min_lifted_weight_n) {
+        finish(Outcome::kNotLifted,
+               "lift: the wrist carries only " + num(carried) + " N more (need " +
+                   num(cfg_.min_lifted_weight_n) + " N)",
+               t);
+        return;
+      }
+      Pose down = commanded_;
+      down.position_m.z() -= cfg_.evaluate_probe_m;
+      moveTo(down, t, cfg_.approach_speed_m_s);
+      sub_ = 2;
+      sub_start_s_ = t;
+      return;
+    }
+    commanded_ = motion_.target();
+    if (carried >= cfg_.min_lifted_weight_n)
+      finish(Outcome::kSucceeded,
+             "lifted: the wrist carries " + num(carried_up_n_) + " N more, " + num(carried) +
+                 " N after moving down " + num(cfg_.evaluate_probe_m) + " m",
+             t);
+    else
+      finish(Outcome::kNotLifted,
+             "lift: the fingers slid on the object: the wrist carried " + num(carried_up_n_) +
+                 " N going up but " + num(carried) + " N after moving down " +
+                 num(cfg_.evaluate_probe_m) + " m",
+             t);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

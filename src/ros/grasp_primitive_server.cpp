@@ -63,6 +63,12 @@ int asInt(const XmlRpc::XmlRpcValue& v, const std::string& key) {
   throw std::invalid_argument("~" + key + ": must be an integer");
 }
 
+bool asBool(const XmlRpc::XmlRpcValue& v, const std::string& key) {
+  XmlRpc::XmlRpcValue c = v;
+  if (c.getType() == XmlRpc::XmlRpcValue::TypeBoolean) return static_cast<bool>(c);
+  throw std::invalid_argument("~" + key + ": must be true or false");
+}
+
 void loadRobust(const ros::NodeHandle& nh, RobustConfig* cfg) {
   XmlRpc::XmlRpcValue tree;
   if (!nh.getParam("robust", tree)) return;
@@ -84,6 +90,13 @@ void loadRobust(const ros::NodeHandle& nh, RobustConfig* cfg) {
   }
     RGP_ROBUST_DOUBLE_PARAMS(RGP_LOAD_D)
     RGP_ROBUST_INT_PARAMS(RGP_LOAD_I)
+#define RGP_LOAD_B(f)                        \
+  if (k == #f) {                             \
+    cfg->f = asBool(it->second, key);        \
+    known = true;                            \
+  }
+    RGP_ROBUST_BOOL_PARAMS(RGP_LOAD_B)
+#undef RGP_LOAD_B
     if (!known) throw std::invalid_argument("~" + key + ": unknown parameter");
   }
 }
@@ -178,6 +191,9 @@ std::string DescribeGraspServerConfig(const GraspServerConfig& c) {
 #define RGP_DESC_N(f) o << "  " #f ": " << std::fixed << c.naive.f << std::defaultfloat << "\n";
   RGP_ROBUST_DOUBLE_PARAMS(RGP_DESC_R)
   RGP_ROBUST_INT_PARAMS(RGP_DESC_RI)
+#define RGP_DESC_RB(f) o << "  " #f ": " << (c.robust.f ? "true" : "false") << "\n";
+  RGP_ROBUST_BOOL_PARAMS(RGP_DESC_RB)
+#undef RGP_DESC_RB
   o << "naive:\n";
   RGP_NAIVE_DOUBLE_PARAMS(RGP_DESC_N)
 #undef RGP_DESC_R

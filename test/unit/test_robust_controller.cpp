@@ -125,6 +125,9 @@ struct Scenario {
   double hand_weight_n = 11.8;
   double object_weight_n = 2.0;
   double lift_clear_m = 0.03;  ///< palm this far above the object's top: it left the table
+  /// > 0: the object never leaves the table; fingers slide on it and the wrist reads their
+  /// friction, this much, along the palm's last vertical motion (up: as extra weight).
+  double drag_only_n = 0.0;
   Eigen::Vector3d ft_bias_n{0.4, -0.3, 0.2};
   Eigen::Vector3d ft_bias_nm{0.02, 0.01, -0.03};
   double strain_bias_nm = 0.01;
@@ -174,7 +177,7 @@ class FakeRobot {
       rgp::WristFtSample w;
       w.time_s = t;
       const Eigen::Vector3d world_support(
-          0, 0, s_.hand_weight_n + (carrying_ ? s_.object_weight_n : 0.0));
+          0, 0, s_.hand_weight_n + (carrying_ ? s_.object_weight_n : 0.0) + drag_n_);
       w.wrench.force_n = palm_.orientation.inverse() * world_support + s_.ft_bias_n +
                          Eigen::Vector3d(0, 0, push_) + noise3(s_.force_noise_n);
       // A push Fz at hand x = d reads as torque_y = -d * Fz.
@@ -319,7 +322,13 @@ class FakeRobot {
     // Palm against the object's top face (palm down: the hand's +Z is world -Z).
     const double palm_z = palm_.position_m.z();
     const int touching = int(contact_[0]) + int(contact_[1]) + int(contact_[2]);
-    carrying_ = touching >= 2 && palm_z > top_z_ + s_.lift_clear_m;
+    carrying_ = touching >= 2 && palm_z > top_z_ + s_.lift_clear_m && s_.drag_only_n <= 0.0;
+    if (s_.drag_only_n > 0.0) {
+      if (palm_z > last_palm_z_ + 1e-9) drag_sign_ = 1.0;
+      if (palm_z < last_palm_z_ - 1e-9) drag_sign_ = -1.0;
+      drag_n_ = touching >= 2 && palm_z > top_z_ + 0.01 ? drag_sign_ * s_.drag_only_n : 0.0;
+    }
+    last_palm_z_ = palm_z;
     double pen = top_z_ - palm_z;
     if (s_.palm_stiffness_n_m * pen > s_.palm_yield_n) {
       top_z_ = palm_z + s_.palm_yield_n / s_.palm_stiffness_n_m;  // the object gives way
@@ -360,6 +369,7 @@ class FakeRobot {
   double push_ = 0.0;
   double lever_now_ = 0.0;
   bool carrying_ = false;
+  double last_palm_z_ = 0.0, drag_sign_ = 0.0, drag_n_ = 0.0;
   HandCommand cmd_;
   HandCommand::SpreadMode spread_mode_ = HandCommand::SpreadMode::kHold;
   double spread_ = 0.0, spread_v_ = 0.0, free_spread_start_ = 0.0;
@@ -651,11 +661,26 @@ TEST(RobustHappyPath, AlignedPalmThreeFingersWeightAfterLiftSucceeds) {
   EXPECT_LE(st.peak_commanded_force_n, 10.0 + 1e-9);
   EXPECT_GT(st.peak_commanded_force_n, 0.9 * 10.0 - 1e-9);
   for (int f = 0; f < 3; ++f) EXPECT_NEAR(st.fingertip_force_n[f], 10.0, 1.0) << "finger " << f;
-  // The lift went up 0.15 m in the world from where the fingers closed.
+  // The lift went up 0.15 m in the world from where the fingers closed, then the evaluation
+  // moved back down 5 mm to read the weight again.
   const Pose at_force = h.entries(Phase::kForceAdapt).front().commanded;
   EXPECT_NEAR(h.last_wrist_target.position_m.z() - at_force.position_m.z(),
-              h.ctrl.config().lift_height_m, 1e-9);
+              h.ctrl.config().lift_height_m - h.ctrl.config().evaluate_probe_m, 1e-9);
   EXPECT_TRUE(h.robot.carrying());
+}
+
+TEST(RobustEvaluate, FingersSlidingOnAnObjectLeftOnTheTableIsNotALift) {
+  // Going up, the fingers' friction on the object reads like carried weight; after moving
+  // down it pushes the other way. The controller must not report SUCCEEDED.
+  Scenario s = happyScenario();
+  s.drag_only_n = 0.65;
+  Harness h(s);
+  ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "");
+  ASSERT_TRUE(h.runToEnd());
+  const auto& st = h.ctrl.status();
+  EXPECT_EQ(st.outcome, Outcome::kNotLifted) << st.message << " | " << join(h.phaseNames());
+  EXPECT_NE(st.message.find("slid"), std::string::npos) << st.message;
+  EXPECT_FALSE(h.robot.carrying());
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -78,6 +78,10 @@ struct RobustConfig {
   double open_step_rad = 15.0 * M_PI / 180.0;  ///< "opens a little" for regrasps
   /// Proximal + distal angle beyond which a pad faces inward (grasping), not down (table).
   double inward_pad_rad = 60.0 * M_PI / 180.0;
+  /// ...but below enclosing_pad_rad only while the wrist push stays under inward_max_push_n
+  /// (a harder push means the tips press on something below: the table or a rim).
+  double enclosing_pad_rad = 90.0 * M_PI / 180.0;
+  double inward_max_push_n = 4.0;
   /// Retreating this long with every finger still and the push not going away: it is the
   /// object's weight (the hand is carrying it), not the table.
   double carried_push_s = 0.25;
@@ -105,6 +109,9 @@ struct RobustConfig {
   // Lift evaluation
   double min_lifted_weight_n = 0.3;  ///< the wrist must carry at least this much more
   double evaluate_time_s = 0.4;
+  /// After the first reading, move down this much and read again: a lifted object still
+  /// weighs on the wrist; fingers sliding on an object left on the table no longer pull.
+  double evaluate_probe_m = 0.005;
 
   // Reflexes
   double adduction_rad = 5.0 * M_PI / 180.0;  ///< free spread moved this much: spherical
@@ -284,6 +291,8 @@ class RobustController : public GraspController {
   std::array<double, kNumFingers> torque_cmd_{};
   double last_force_step_s_ = 0.0;
   int reflexes_ = 0;
+  Eigen::Quaterniond tare_orientation_ = Eigen::Quaterniond::Identity();  ///< palm at the tare
+  double carried_up_n_ = 0.0;  ///< evaluate: what the wrist carried after the lift
   std::array<FingerView, kNumFingers> fingers_{};
 };
 
