@@ -1,9 +1,12 @@
 // sim_bench: how fast the simulator runs, and what sensors + LCM cost on top of the physics.
 //
 // Each variant is one function that advances an already set-up world by a number of steps and
-// returns the wall time it took; each scene is one function that sets a world up (untimed).
-// Every (scene, variant) pair is run --repeats times on a fresh world and the median is
-// reported, because the first run of a process pays for page faults and cold caches.
+// returns the wall and thread CPU time it took; each scene is one function that sets a world up
+// (untimed). Every (scene, variant) pair is run --repeats times on a fresh world, the repeats
+// interleaved across the variants, and the median is reported, because the first run of a
+// process pays for page faults and cold caches. On a shared machine the wall clock also counts
+// the time other processes held the core; the thread CPU clock does not (it still grows
+// somewhat under load: caches and the core's other hardware thread are shared).
 //
 //   sim_bench [--seconds SIM_SECONDS] [--repeats N]
 #include <algorithm>
@@ -11,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <functional>
 #include <memory>
 #include <string>
@@ -30,6 +34,37 @@ namespace rgs = robust_grasp_primitive::sim;
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/// CPU time of the calling thread (user + system, so sendmsg() counts): unlike wall time it
+/// does not grow when other processes share the core, so it measures "on one core" on a
+/// loaded machine. LCM's udpm receive thread runs beside it and is not counted.
+double threadCpuS() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+/// One timed run: wall and thread CPU seconds.
+struct Timing {
+  double wall_s = std::nan("");
+  double cpu_s = std::nan("");
+};
+
+/// Starts both clocks at construction; elapsed() reads them.
+class Stopwatch {
+ public:
+  Stopwatch() : wall0_(Clock::now()), cpu0_(threadCpuS()) {}
+  Timing elapsed() const {
+    Timing t;
+    t.cpu_s = threadCpuS() - cpu0_;
+    t.wall_s = std::chrono::duration<double>(Clock::now() - wall0_).count();
+    return t;
+  }
+
+ private:
+  Clock::time_point wall0_;
+  double cpu0_;
+};
 
 constexpr uint64_t kSeed = 1;
 /// Hand closing on the object before timing starts: a full close takes about 1 s.
@@ -107,17 +142,17 @@ void setupFreeAir(rgs::SimWorld& world, const rgs::ObjectCatalog& catalog) {
 // ---- variants ---------------------------------------------------------------------------------
 
 /// Bare ODE: the same physics step with no sensor model, no samples, no middleware.
-double runPhysicsOnly(rgs::SimWorld& world, int64_t steps) {
-  const auto t0 = Clock::now();
+Timing runPhysicsOnly(rgs::SimWorld& world, int64_t steps) {
+  const Stopwatch watch;
   for (int64_t i = 0; i < steps; ++i) world.stepPhysicsOnly();
-  return std::chrono::duration<double>(Clock::now() - t0).count();
+  return watch.elapsed();
 }
 
 /// SimWorld::step() as grasp_sim calls it: physics plus the sensor models, no middleware.
-double runWorldStep(rgs::SimWorld& world, int64_t steps) {
-  const auto t0 = Clock::now();
+Timing runWorldStep(rgs::SimWorld& world, int64_t steps) {
+  const Stopwatch watch;
   for (int64_t i = 0; i < steps; ++i) world.step();
-  return std::chrono::duration<double>(Clock::now() - t0).count();
+  return watch.elapsed();
 }
 
 /// Counts what arrives, so that memq:// really queues and dispatches every message (it drops
@@ -129,7 +164,7 @@ struct DrainingSubscriber {
 
 /// What grasp_sim --rate max does per step: step, encode + publish every due sample through the
 /// server's own publishing code, and drain the LCM instance without blocking.
-double runWorldStepWithLcm(rgs::SimWorld& world, int64_t steps) {
+Timing runWorldStepWithLcm(rgs::SimWorld& world, int64_t steps) {
   lcm::LCM lcm("memq://");
   if (!lcm.good()) {
     std::fprintf(stderr, "sim_bench: could not open memq:// LCM\n");
@@ -142,33 +177,33 @@ double runWorldStepWithLcm(rgs::SimWorld& world, int64_t steps) {
   }
   rgs::SimServerStats stats;
   rgs::SimStateStatus status;
-  const auto t0 = Clock::now();
+  const Stopwatch watch;
   for (int64_t i = 0; i < steps; ++i) {
     const rgs::StepOutput out = world.step();
     rgs::publishStepOutput(lcm, world, out, status, &stats);
     while (lcm.handleTimeout(0) > 0) {
     }
   }
-  const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const Timing timing = watch.elapsed();
   const int64_t published = stats.published_wrist_ft + stats.published_hand_state +
                             stats.published_tactile + stats.published_sim_state;
   if (sub.received != published) {
     std::fprintf(stderr, "sim_bench: published %lld messages but received %lld\n",
                  static_cast<long long>(published), static_cast<long long>(sub.received));
   }
-  return wall_s;
+  return timing;
 }
 
 /// Like runWorldStepWithLcm, over UDP multicast as grasp_sim runs by default: the process
 /// subscribes only to its command channels (so its own sensor packets are dropped by LCM's read
 /// thread) and each message costs a sendmsg(). A port of its own keeps it off a running demo.
-double runWorldStepWithUdpm(rgs::SimWorld& world, int64_t steps) {
+Timing runWorldStepWithUdpm(rgs::SimWorld& world, int64_t steps) {
   lcm::LCM lcm(kBenchUdpmUrl);
   DrainingSubscriber commands;
   if (!lcm.good() || lcm.getFileno() < 0) {
     std::fprintf(stderr, "sim_bench: no UDP multicast (%s); `ip route add 224.0.0.0/4 dev lo`\n",
                  kBenchUdpmUrl);
-    return std::nan("");
+    return Timing{};
   }
   for (const char* channel : {rgp::lcm_io::kChannelHandCommand, rgp::lcm_io::kChannelWristCommand,
                               rgp::lcm_io::kChannelSimCommand}) {
@@ -176,14 +211,14 @@ double runWorldStepWithUdpm(rgs::SimWorld& world, int64_t steps) {
   }
   rgs::SimServerStats stats;
   rgs::SimStateStatus status;
-  const auto t0 = Clock::now();
+  const Stopwatch watch;
   for (int64_t i = 0; i < steps; ++i) {
     const rgs::StepOutput out = world.step();
     rgs::publishStepOutput(lcm, world, out, status, &stats);
     while (lcm.handleTimeout(0) > 0) {
     }
   }
-  return std::chrono::duration<double>(Clock::now() - t0).count();
+  return watch.elapsed();
 }
 
 // ---- driver -----------------------------------------------------------------------------------
@@ -195,7 +230,7 @@ struct Scene {
 
 struct Variant {
   const char* name;
-  std::function<double(rgs::SimWorld&, int64_t)> run;
+  std::function<Timing(rgs::SimWorld&, int64_t)> run;
 };
 
 double median(std::vector<double> v) {
@@ -211,7 +246,9 @@ void usage(FILE* out) {
       "  over memq:// and over udpm:// (ttl=0, port 7797)\n"
       "  on the hand closed on box2, closed on cylinder2 and in free air.\n"
       "  --seconds S   simulated seconds timed per repeat (default 10)\n"
-      "  --repeats N   repeats per scene and variant; the median is reported (default 3)\n",
+      "  --repeats N   repeats per scene and variant; the median is reported (default 3)\n"
+      "  Each figure is given by the wall clock and by the thread's CPU clock; on a shared\n"
+      "  machine the CPU clock is the one that says what one core would do.\n",
       out);
 }
 
@@ -275,36 +312,49 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(params.hash()), params.physics.step_s, sim_s,
                 opts.repeats);
     for (const Scene& scene : scenes) {
-      std::vector<double> medians;
-      for (const Variant& variant : variants) {
-        std::vector<double> walls;
-        for (int r = 0; r < opts.repeats; ++r) {
+      // Repeats are interleaved across the variants (repeat 1 of each, then repeat 2, ...) so
+      // that a change in the machine's load mid-run weighs on every variant alike.
+      std::vector<std::vector<double>> walls(variants.size()), cpus(variants.size());
+      std::vector<bool> available(variants.size(), true);
+      for (int r = 0; r < opts.repeats; ++r) {
+        for (size_t v = 0; v < variants.size(); ++v) {
+          if (!available[v]) continue;
           rgs::SimWorld world(params, kSeed);
           scene.setup(world, catalog);
           const int contacts_before = world.groundTruth().num_contacts;
-          const double wall_s = variant.run(world, steps);
-          if (std::isnan(wall_s)) break;  // variant unavailable here; it said why
-          walls.push_back(wall_s);
+          const Timing t = variants[v].run(world, steps);
+          if (std::isnan(t.wall_s)) {  // variant unavailable here; it said why
+            available[v] = false;
+            continue;
+          }
+          walls[v].push_back(t.wall_s);
+          cpus[v].push_back(t.cpu_s);
           const rgs::GroundTruth gt = world.groundTruth();
           const double pad_force_n = gt.true_fingertip_force_n[0] + gt.true_fingertip_force_n[1] +
                                      gt.true_fingertip_force_n[2];
           std::printf(
-              "  %-15s %-15s repeat %d: %8.0f steps/s, %6.1fx real time (contacts %d -> %d, "
-              "pad-object force %.1f N)\n",
-              scene.name, variant.name, r + 1, steps / wall_s, sim_s / wall_s, contacts_before,
-              gt.num_contacts, pad_force_n);
+              "  %-15s %-15s repeat %d: %6.1fx real time by wall clock, %6.1fx by thread CPU "
+              "(contacts %d -> %d, pad-object force %.1f N)\n",
+              scene.name, variants[v].name, r + 1, sim_s / t.wall_s, sim_s / t.cpu_s,
+              contacts_before, gt.num_contacts, pad_force_n);
           std::fflush(stdout);
         }
-        medians.push_back(walls.empty() ? std::nan("") : median(walls));
-        if (walls.empty()) continue;
-        std::printf("  %-15s %-15s median:   %8.0f steps/s, %6.1fx real time\n", scene.name,
-                    variant.name, steps / medians.back(), sim_s / medians.back());
+      }
+      std::vector<double> wall_medians, cpu_medians;
+      for (size_t v = 0; v < variants.size(); ++v) {
+        wall_medians.push_back(walls[v].empty() ? std::nan("") : median(walls[v]));
+        cpu_medians.push_back(cpus[v].empty() ? std::nan("") : median(cpus[v]));
+        if (walls[v].empty()) continue;
+        std::printf(
+            "  %-15s %-15s median:   %6.1fx real time by wall clock, %6.1fx by thread CPU\n",
+            scene.name, variants[v].name, sim_s / wall_medians[v], sim_s / cpu_medians[v]);
       }
       for (size_t v = 1; v < variants.size(); ++v) {
-        if (std::isnan(medians[v])) continue;
-        std::printf("  %-15s %s / %s wall time: %.3f (%+.1f %%)\n", scene.name, variants[v].name,
-                    variants[0].name, medians[v] / medians[0],
-                    100.0 * (medians[v] / medians[0] - 1.0));
+        if (std::isnan(wall_medians[v]) || std::isnan(wall_medians[0])) continue;
+        std::printf("  %-15s %s / %s: wall time %+.1f %%, thread CPU time %+.1f %%\n", scene.name,
+                    variants[v].name, variants[0].name,
+                    100.0 * (wall_medians[v] / wall_medians[0] - 1.0),
+                    100.0 * (cpu_medians[v] / cpu_medians[0] - 1.0));
       }
     }
     return 0;
