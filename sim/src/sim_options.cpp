@@ -98,6 +98,7 @@ std::string parseSimOptions(const std::vector<std::string>& args, SimOptions* ou
 
     const bool takes_value = name == "--object" || name == "--objects" || name == "--lcm-url" ||
                              name == "--rate" || name == "--lockstep-timeout" || name == "--seed" ||
+                             name == "--lockstep-period" ||
                              name == "--duration";
     if (!takes_value) return "unknown option '" + name + "' (see --help)";
     if (!has_inline_value) {
@@ -142,6 +143,12 @@ std::string parseSimOptions(const std::vector<std::string>& args, SimOptions* ou
         return "--lockstep-timeout: expected a positive number of seconds, got '" + value + "'";
       }
       o.lockstep_timeout_s = t;
+    } else if (name == "--lockstep-period") {
+      double t = 0.0;
+      if (!parseDouble(value, &t) || !(t > 0.0)) {
+        return "--lockstep-period: expected a positive number of seconds, got '" + value + "'";
+      }
+      o.lockstep_period_s = t;
     } else if (name == "--seed") {
       uint64_t seed = 0;
       if (!parseU64(value, &seed)) {
@@ -188,6 +195,11 @@ std::string simUsage() {
     << num(d.lockstep_period_s * 1000.0)
     << " ms sim time) wait for a\n"
        "                           HAND_COMMAND/WRIST_COMMAND answering it (default off)\n"
+       "  --lockstep-period SEC    sim time between lockstep waits (default "
+    << num(d.lockstep_period_s)
+    << " s); shorter than\n"
+       "                           the HAND_STATE period: wait on every k-th step's state\n"
+       "                           (0.001 = every step, as the in-process bench)\n"
        "  --lockstep-timeout SEC   wall time to wait for that command before going on\n"
        "                           (default "
     << num(d.lockstep_timeout_s)

@@ -183,11 +183,17 @@ struct SimServer::Impl {
   SimServerStats stats;
   bool paused = false;
   int64_t pending_steps = 0;  // STEP requests not yet run
-  /// Largest utime of a decoded HAND_COMMAND / WRIST_COMMAND since the last reset (lockstep).
-  int64_t latest_command_utime = std::numeric_limits<int64_t>::min();
+  /// Lockstep, per command channel (HAND_COMMAND, WRIST_COMMAND): the largest utime decoded
+  /// since the last reset and the lockstep_answer mask of the command that carried it.
+  struct AnswerTrack {
+    int64_t utime = std::numeric_limits<int64_t>::min();
+    int mask = 0;
+  };
+  AnswerTrack hand_answer, wrist_answer;
   /// Incremented by every RESET, so that waits and pacing notice that time jumped.
   uint64_t reset_epoch = 0;
   int hand_states_since_lockstep = 0;
+  int steps_since_lockstep = 0;
 
   Impl(const SimOptions& opts, const SimParams& params, lcm::LCM* shared) : options(opts) {
     catalog = ObjectCatalog::builtin();
@@ -275,16 +281,39 @@ struct SimServer::Impl {
     }
   }
 
-  void noteCommandUtime(int64_t utime) {
+  void noteCommandUtime(AnswerTrack* track, int64_t utime, int8_t mask) {
     // A refused command still answers the state it was computed from: lockstep is about the
     // controller having seen the state, not about whether its values were usable.
-    latest_command_utime = std::max(latest_command_utime, utime);
+    if (utime >= track->utime) {
+      track->utime = utime;
+      track->mask = mask & (rgp_lcm::hand_command_t::ANSWER_HAND |
+                            rgp_lcm::hand_command_t::ANSWER_WRIST);
+    }
+  }
+
+  /// Lockstep: whether the command(s) answering the state stamped `utime` are all here. A
+  /// command with lockstep_answer 0 answers alone; one with ANSWER_HAND | ANSWER_WRIST needs
+  /// its partner on the other channel too (each channel arrives in order, the two do not).
+  bool answered(int64_t utime) const {
+    const bool hand = hand_answer.utime >= utime, wrist = wrist_answer.utime >= utime;
+    const auto complete = [&](int mask) {
+      return (!(mask & rgp_lcm::hand_command_t::ANSWER_HAND) || hand) &&
+             (!(mask & rgp_lcm::hand_command_t::ANSWER_WRIST) || wrist);
+    };
+    return (hand && complete(hand_answer.mask)) || (wrist && complete(wrist_answer.mask));
+  }
+
+  /// A command stamped later than the sim's present was computed before a RESET (time went
+  /// back): it belongs to the old scene and must not act on the new one.
+  bool fromBeforeReset(int64_t utime) const {
+    return utime > lcm_io::secondsToUtime(world->timeS());
   }
 
   void onHandCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
     rgp_lcm::hand_command_t m;
     if (!decodeOrDrop(rbuf, channel, &m)) return;
-    noteCommandUtime(m.utime);
+    if (fromBeforeReset(m.utime)) return;
+    noteCommandUtime(&hand_answer, m.utime, m.lockstep_answer);
     try {
       if (!world->setHandCommand(lcm_io::fromLcm(m))) reject(channel, "non-finite value");
     } catch (const std::exception& e) {
@@ -295,7 +324,8 @@ struct SimServer::Impl {
   void onWristCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
     rgp_lcm::wrist_command_t m;
     if (!decodeOrDrop(rbuf, channel, &m)) return;
-    noteCommandUtime(m.utime);
+    if (fromBeforeReset(m.utime)) return;
+    noteCommandUtime(&wrist_answer, m.utime, m.lockstep_answer);
     try {
       if (m.mode == rgp_lcm::wrist_command_t::POSE) {
         const std::string why = checkPoseArrays(m.position_m, m.orientation_wxyz, "target");
@@ -371,8 +401,9 @@ struct SimServer::Impl {
     const uint64_t seed = m.seed < 0 ? options.seed : static_cast<uint64_t>(m.seed);
     world->reset(*spec, world_T_object, world_T_palm, seed);
     object = spec;
-    latest_command_utime = std::numeric_limits<int64_t>::min();
+    hand_answer = wrist_answer = AnswerTrack{};
     hand_states_since_lockstep = 0;
+    steps_since_lockstep = 0;
     ++reset_epoch;
   }
 
@@ -398,7 +429,9 @@ struct SimServer::Impl {
 
   // ---- the loop ----
 
-  /// Lockstep: waits until a command answers the HAND_STATE stamped `hand_utime`.
+  /// Lockstep: waits until the command(s) answering the state stamped `hand_utime` are here.
+  /// Commands are only handled here (and while paused), never between two waits, so each one
+  /// acts from a step fixed by the state it answers, not by when it happened to arrive.
   void lockstepWait(int64_t hand_utime) {
     const uint64_t epoch = reset_epoch;
     // Steps run by STEP while paused wait too; only a PAUSE that arrives now ends the wait.
@@ -406,14 +439,15 @@ struct SimServer::Impl {
     const auto deadline =
         Clock::now() + std::chrono::duration_cast<Clock::duration>(
                            std::chrono::duration<double>(options.lockstep_timeout_s));
-    while (latest_command_utime < hand_utime) {
+    drain();
+    while (!answered(hand_utime)) {
       if (stopping() || reset_epoch != epoch || (paused && !paused_before)) return;
       const auto now = Clock::now();
       if (now >= deadline) {
         ++stats.lockstep_timeouts;
         if (shouldReport(stats.lockstep_timeouts)) {
           std::fprintf(stderr,
-                       "grasp_sim: lockstep: no command answered HAND_STATE utime %lld within "
+                       "grasp_sim: lockstep: no command answered the state at utime %lld within "
                        "%.3f s; going on (%lld timeouts so far)\n",
                        static_cast<long long>(hand_utime), options.lockstep_timeout_s,
                        static_cast<long long>(stats.lockstep_timeouts));
@@ -431,8 +465,19 @@ struct SimServer::Impl {
     const StepOutput out = world->step();
     ++stats.steps;
     const int64_t hand_utime = publishStepOutput(*lcm, *world, out, status(), &stats);
-    if (options.lockstep && hand_utime >= 0) {
-      const double hand_period_s = 1.0 / world->params().sensors.hand_rate_hz;
+    if (!options.lockstep) return;
+    const double hand_period_s = 1.0 / world->params().sensors.hand_rate_hz;
+    if (options.lockstep_period_s < hand_period_s - 1e-9) {
+      // A control period shorter than HAND_STATE's: wait on every k-th step's state (at one
+      // step, after every WRIST_FT, as the in-process bench ticks its controller).
+      const int every = std::max(
+          1, static_cast<int>(std::lround(options.lockstep_period_s /
+                                          world->params().physics.step_s)));
+      if (++steps_since_lockstep >= every) {
+        steps_since_lockstep = 0;
+        lockstepWait(lcm_io::secondsToUtime(world->timeS()));
+      }
+    } else if (hand_utime >= 0) {
       const int every =
           std::max(1, static_cast<int>(std::lround(options.lockstep_period_s / hand_period_s)));
       if (++hand_states_since_lockstep >= every) {
@@ -441,6 +486,9 @@ struct SimServer::Impl {
       }
     }
   }
+
+  /// In lockstep, LCM is handled only in the waits (and while paused): see lockstepWait.
+  bool handlesBetweenSteps() const { return !options.lockstep || paused; }
 
   SimServerStats run() {
     const auto run_start = Clock::now();
@@ -461,7 +509,7 @@ struct SimServer::Impl {
 
     while (!stopping()) {
       if (duration_steps >= 0 && stats.steps >= duration_steps) break;
-      drain();
+      if (handlesBetweenSteps()) drain();
       if (stopping()) break;
 
       if (paused) {
@@ -511,11 +559,12 @@ struct SimServer::Impl {
             const auto left = target - Clock::now();
             if (left <= Clock::duration::zero()) break;
             const auto left_ms = std::chrono::duration_cast<std::chrono::milliseconds>(left);
-            if (left_ms.count() >= 2) {
+            if (left_ms.count() >= 2 && handlesBetweenSteps()) {
               waitAndDrain(
                   static_cast<int>(std::min<int64_t>(left_ms.count() - 1, kMaxWaitChunkMs)));
             } else {
-              std::this_thread::sleep_until(target);
+              std::this_thread::sleep_until(
+                  std::min(target, Clock::now() + std::chrono::milliseconds(kMaxWaitChunkMs)));
             }
           }
         }

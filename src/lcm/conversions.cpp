@@ -184,6 +184,7 @@ rgp_lcm::hand_command_t toLcm(const HandCommand& c) {
   }
   m.spread_mode = static_cast<int8_t>(c.spread_mode);
   m.spread_position_rad = c.spread_position_rad;
+  m.lockstep_answer = 0;  // not part of the core command; a batching sender sets it
   return m;
 }
 
@@ -213,6 +214,7 @@ rgp_lcm::wrist_command_t toLcm(const WristCommand& c) {
   vectorToArray(c.angular_velocity_rad_s, m.angular_velocity_rad_s);
   m.max_linear_speed_m_s = c.max_linear_speed_m_s;
   m.max_angular_speed_rad_s = c.max_angular_speed_rad_s;
+  m.lockstep_answer = 0;  // not part of the core command; a batching sender sets it
   return m;
 }
 

@@ -131,6 +131,8 @@ void makeSample(rgp_lcm::hand_command_t* m) {
   m->finger_torque_limit_nm = {0.0, 0.8, 1.1};
   m->spread_mode = rgp_lcm::hand_command_t::SPREAD_POSITION;
   m->spread_position_rad = 1.0471975511965976;
+  m->lockstep_answer =
+      rgp_lcm::hand_command_t::ANSWER_HAND | rgp_lcm::hand_command_t::ANSWER_WRIST;
 }
 
 void makeSample(rgp_lcm::wrist_command_t* m) {
@@ -147,6 +149,7 @@ void makeSample(rgp_lcm::wrist_command_t* m) {
   m->orientation_wxyz[3] = 0.0;
   m->max_linear_speed_m_s = 0.25;
   m->max_angular_speed_rad_s = 0.75;
+  m->lockstep_answer = rgp_lcm::wrist_command_t::ANSWER_WRIST;
 }
 
 void makeSample(rgp_lcm::sim_command_t* m) {
@@ -242,6 +245,7 @@ void expectSame(const rgp_lcm::hand_command_t& a, const rgp_lcm::hand_command_t&
   EXPECT_FIELD(finger_torque_limit_nm);
   EXPECT_FIELD(spread_mode);
   EXPECT_FIELD(spread_position_rad);
+  EXPECT_FIELD(lockstep_answer);
 }
 
 void expectSame(const rgp_lcm::wrist_command_t& a, const rgp_lcm::wrist_command_t& b) {
@@ -253,6 +257,7 @@ void expectSame(const rgp_lcm::wrist_command_t& a, const rgp_lcm::wrist_command_
   EXPECT_ARRAY(angular_velocity_rad_s, 3);
   EXPECT_FIELD(max_linear_speed_m_s);
   EXPECT_FIELD(max_angular_speed_rad_s);
+  EXPECT_FIELD(lockstep_answer);
 }
 
 void expectSame(const rgp_lcm::sim_command_t& a, const rgp_lcm::sim_command_t& b) {

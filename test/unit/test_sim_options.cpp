@@ -69,6 +69,7 @@ TEST(SimOptions, EachOptionInBothForms) {
     EXPECT_EQ(f.rate_mode, SimOptions::RateMode::kFactor);
     EXPECT_DOUBLE_EQ(f.rate_factor, 2.5);
     EXPECT_DOUBLE_EQ(parseOk(opt("--lockstep-timeout", "0.25")).lockstep_timeout_s, 0.25);
+    EXPECT_DOUBLE_EQ(parseOk(opt("--lockstep-period", "0.001")).lockstep_period_s, 0.001);
     EXPECT_EQ(parseOk(opt("--seed", "42")).seed, 42u);
     EXPECT_EQ(parseOk(opt("--seed", "18446744073709551615")).seed, 18446744073709551615ULL);
     EXPECT_DOUBLE_EQ(parseOk(opt("--duration", "12.5")).duration_s, 12.5);
@@ -115,6 +116,7 @@ TEST(SimOptions, BadInputNamesTheOption) {
   EXPECT_TRUE(contains(parseErr({"--duration", "-1"}), "--duration"));
   EXPECT_TRUE(contains(parseErr({"--duration", "10s"}), "--duration"));
   EXPECT_TRUE(contains(parseErr({"--lockstep-timeout", "0"}), "--lockstep-timeout"));
+  EXPECT_TRUE(contains(parseErr({"--lockstep-period", "-1"}), "--lockstep-period"));
   EXPECT_TRUE(contains(parseErr({"--lockstep-timeout"}), "--lockstep-timeout"));
   EXPECT_TRUE(contains(parseErr({"--object="}), "--object"));
   EXPECT_TRUE(contains(parseErr({"--objects"}), "--objects"));
