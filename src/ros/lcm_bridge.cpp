@@ -107,6 +107,9 @@ std::string LcmBridgeOptions::validate() const {
   if (!(std::isfinite(min_stale_timeout_s) && min_stale_timeout_s >= 0.0)) {
     return "~min_stale_timeout_s must be >= 0";
   }
+  if (!(std::isfinite(clock_min_interval_s) && clock_min_interval_s >= 0.0)) {
+    return "~clock_min_interval_s must be >= 0";
+  }
   return {};
 }
 
@@ -120,6 +123,7 @@ std::string LcmBridgeOptions::describe() const {
     << "\nstale_periods: " << stale_periods << "\nmin_stale_timeout_s: " << min_stale_timeout_s
     << "\ndiagnostics_period_s: " << diagnostics_period_s
     << "\npublish_clock: " << (publish_clock ? "true" : "false")
+    << "\nclock_min_interval_s: " << clock_min_interval_s
     << "\npublish_tf: " << (publish_tf ? "true" : "false");
   return s.str();
 }
@@ -146,6 +150,7 @@ LcmBridgeOptions LoadLcmBridgeOptions(const ros::NodeHandle& private_nh) {
   getParam(private_nh, "min_stale_timeout_s", &o.min_stale_timeout_s);
   getParam(private_nh, "diagnostics_period_s", &o.diagnostics_period_s);
   getParam(private_nh, "publish_clock", &o.publish_clock);
+  getParam(private_nh, "clock_min_interval_s", &o.clock_min_interval_s);
   getParam(private_nh, "publish_tf", &o.publish_tf);
   return o;
 }
@@ -289,6 +294,9 @@ struct LcmBridge::Impl {
   void noteSimTime(int64_t utime) {
     latest_utime.store(utime, std::memory_order_relaxed);
     if (!options.publish_clock || utime == last_clock_utime) return;
+    if (utime > last_clock_utime && last_clock_utime >= 0 &&
+        utime - last_clock_utime < lcm_io::secondsToUtime(options.clock_min_interval_s))
+      return;
     if (utime < last_clock_utime) {
       ROS_INFO("lcm_bridge: sim time went back from %.3f s to %.3f s (a reset); /clock follows",
                lcm_io::utimeToSeconds(last_clock_utime), lcm_io::utimeToSeconds(utime));
@@ -470,6 +478,11 @@ struct LcmBridge::Impl {
   /// Commands answer the latest state the bridge has seen; in lockstep that is what the sim
   /// waits for. Before any state has arrived, 0.
   int64_t commandUtime() const { return std::max<int64_t>(0, latest_utime.load()); }
+  /// A command stamped by its sender answers the state of that stamp (a controller ticked on
+  /// the state at that sim time); an unstamped one answers the latest state seen.
+  int64_t commandUtime(const ros::Time& stamp) const {
+    return stamp.isZero() ? commandUtime() : RosTimeToUtime(stamp);
+  }
 
   template <class T>
   void publishLcm(const char* channel, const T& msg) {
@@ -487,7 +500,8 @@ struct LcmBridge::Impl {
       return;
     }
     rgp_lcm::hand_command_t m = lcm_io::toLcm(c);
-    m.utime = commandUtime();
+    m.utime = commandUtime(msg->header.stamp);
+    m.lockstep_answer = static_cast<int8_t>(msg->lockstep_answer);
     publishLcm(lcm_io::kChannelHandCommand, m);
     ++hand_commands_forwarded;
   }
@@ -502,7 +516,8 @@ struct LcmBridge::Impl {
       return;
     }
     rgp_lcm::wrist_command_t m = lcm_io::toLcm(c);
-    m.utime = commandUtime();
+    m.utime = commandUtime(msg->header.stamp);
+    m.lockstep_answer = static_cast<int8_t>(msg->lockstep_answer);
     publishLcm(lcm_io::kChannelWristCommand, m);
     ++wrist_commands_forwarded;
   }

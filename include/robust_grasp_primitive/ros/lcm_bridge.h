@@ -67,6 +67,11 @@ struct LcmBridgeOptions {
   double diagnostics_period_s = 0.5;
 
   bool publish_clock = true;
+  /// /clock goes out when sim time has advanced at least this much since the last one (and at
+  /// once when it goes back). 0 = on every change (1 kHz). Lockstep runs use 0.005: every
+  /// node with use_sim_time wakes for each /clock, and at 1 kHz those wake-ups cost more wall
+  /// time than the simulation; nothing of the grasp stack reads the time from /clock.
+  double clock_min_interval_s = 0.0;
   bool publish_tf = true;  ///< world -> palm and world -> object_frame from SIM_STATE
 
   /// Empty when usable, else what is wrong (names the parameter).
