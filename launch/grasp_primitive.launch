@@ -1,6 +1,11 @@
 <!-- The grasp-primitive action server on /grasp_primitive (docs/action_server.md).
 
      roslaunch robust_grasp_primitive grasp_primitive.launch [config:=FILE.yaml] [output:=screen]
+         [lockstep:=false] [wrist_timeout_s:=0.1]
+
+     lockstep:=true (beside grasp_sim lockstep:=true): every tick waits for the joint states and
+     tactile frames stamped at or before it (stream_wait_periods 1.0), so that a trial is the
+     same on the same seed whatever the order in which the topics' messages arrive.
 
      Parameters: config/grasp_primitive.yaml (defaults of every controller threshold); pass
      another file with config:=, or override single values with <param> in an including file.
@@ -9,8 +14,12 @@
   <arg name="config" default="$(find robust_grasp_primitive)/config/grasp_primitive.yaml"/>
   <arg name="output" default="screen"/>
   <arg name="required" default="true"/>
+  <arg name="lockstep" default="false"/>
+  <arg name="wrist_timeout_s" default="0.1" doc="wall time without wrist/wrench that is a fault"/>
   <node pkg="robust_grasp_primitive" type="grasp_primitive_node" name="grasp_primitive_node"
         output="$(arg output)" required="$(arg required)">
     <rosparam command="load" file="$(arg config)"/>
+    <param name="wrist_timeout_s" value="$(arg wrist_timeout_s)"/>
+    <param if="$(arg lockstep)" name="stream_wait_periods" value="1.0"/>
   </node>
 </launch>

@@ -7,9 +7,12 @@
 // It sets the trial up exactly as grasp_bench does (sim::makeTrial with the same object,
 // condition, controller, seed and hand geometry): the true object pose and the start pose go to
 // the simulator through sim/control (RESET, palm placed at the start pose, noise reseeded with
-// the seed), the goal computed from the estimated pose goes to the action server. It prints
-// every phase change of the feedback and the result; exit code 0 only when the result says
-// success, 1 otherwise, 2 for bad arguments.
+// the seed), the goal computed from the estimated pose goes to the action server. So that the
+// trial starts at a fixed sim time (0) whatever the wall-time delays, the scene is set up with
+// the sim PAUSEd: PAUSE, RESET, send the goal, wait until the server has accepted it (it starts
+// the goal at its next tick), RESUME. In lockstep that makes a trial repeatable: the same seed
+// gives the same result. It prints every phase change of the feedback and the result; exit
+// code 0 only when the result says success, 1 otherwise, 2 for bad arguments.
 #include <atomic>
 #include <cinttypes>
 #include <cstdio>
@@ -111,12 +114,9 @@ Options parse(const std::vector<std::string>& args) {
 }
 
 std::atomic<double> g_last_stamp{-1.0};
-std::atomic<bool> g_went_back{false};
 
 void onWrench(const geometry_msgs::WrenchStamped::ConstPtr& m) {
-  const double t = m->header.stamp.toSec();
-  if (t < g_last_stamp.load() - 1e-6) g_went_back = true;
-  g_last_stamp = t;
+  g_last_stamp = m->header.stamp.toSec();
 }
 
 bool waitFor(const std::function<bool()>& cond, double wall_s) {
@@ -186,38 +186,12 @@ int main(int argc, char** argv) {
                  rio::kWristWrenchTopic);
     return 1;
   }
+  // Only to see that the sim runs: the 1 kHz wrench would wake this process on every step.
+  sub.shutdown();
   if (!ac.waitForServer(ros::Duration(0)) && !waitFor([&] { return ac.isServerConnected(); }, 30.0)) {
     std::fprintf(stderr, "grasp_client: no action server on %s after 30 s\n",
                  rio::kGraspActionName);
     return 1;
-  }
-
-  if (opt.reset) {
-    // A reset restarts sim time at 0; let it run a little first so that the jump shows.
-    waitFor([] { return g_last_stamp.load() >= 0.3; }, 30.0);
-    ros::ServiceClient control = nh.serviceClient<rgp::SimControl>(rio::kSimControlService);
-    if (!control.waitForExistence(ros::Duration(30.0))) {
-      std::fprintf(stderr, "grasp_client: no %s service\n", rio::kSimControlService);
-      return 1;
-    }
-    rgp::SimControl srv;
-    srv.request.command = rgp::SimControl::Request::RESET;
-    srv.request.object_name = setup.object.name;
-    srv.request.object_pose = rio::ToRos(setup.true_object_pose);
-    srv.request.reset_palm = true;
-    srv.request.palm_pose = rio::ToRos(setup.goal.start_pose);
-    srv.request.seed = static_cast<int64_t>(setup.seed);
-    g_went_back = false;
-    if (!control.call(srv) || !srv.response.success) {
-      std::fprintf(stderr, "grasp_client: sim/control RESET failed: %s\n",
-                   srv.response.message.c_str());
-      return 1;
-    }
-    // Wait for the new scene (time went back) and for tf to carry its palm pose.
-    if (!waitFor([] { return g_went_back.load() && g_last_stamp.load() >= 0.2; }, 30.0)) {
-      std::fprintf(stderr, "grasp_client: the simulator did not restart after RESET\n");
-      return 1;
-    }
   }
 
   rgp::GraspPrimitiveGoal goal;
@@ -230,8 +204,35 @@ int main(int argc, char** argv) {
   goal.pregrasp_aperture = setup.goal.pregrasp_aperture_m;
   goal.timeout = opt.timeout >= 0.0 ? opt.timeout : setup.goal.timeout_s;
 
-  const ros::WallTime wall_start = ros::WallTime::now();
-  const double sim_start = g_last_stamp.load();
+  ros::ServiceClient control = nh.serviceClient<rgp::SimControl>(rio::kSimControlService);
+  auto simControl = [&](rgp::SimControl& srv, const char* what) {
+    if (!control.call(srv) || !srv.response.success) {
+      std::fprintf(stderr, "grasp_client: sim/control %s failed: %s\n", what,
+                   srv.response.message.c_str());
+      return false;
+    }
+    return true;
+  };
+  if (opt.reset) {
+    if (!control.waitForExistence(ros::Duration(30.0))) {
+      std::fprintf(stderr, "grasp_client: no %s service\n", rio::kSimControlService);
+      return 1;
+    }
+    rgp::SimControl pause;
+    pause.request.command = rgp::SimControl::Request::PAUSE;
+    if (!simControl(pause, "PAUSE")) return 1;
+    rgp::SimControl srv;
+    srv.request.command = rgp::SimControl::Request::RESET;
+    srv.request.object_name = setup.object.name;
+    srv.request.object_pose = rio::ToRos(setup.true_object_pose);
+    srv.request.reset_palm = true;
+    srv.request.palm_pose = rio::ToRos(setup.goal.start_pose);
+    srv.request.seed = static_cast<int64_t>(setup.seed);
+    if (!simControl(srv, "RESET")) return 1;
+  }
+
+  // Sim time of the trial: from the reset (0) or from now.
+  const double sim_start = opt.reset ? 0.0 : ros::Time::now().toSec();
   std::string phase;
   ac.sendGoal(
       goal, actionlib::SimpleActionClient<rgp::GraspPrimitiveAction>::SimpleDoneCallback(),
@@ -242,6 +243,19 @@ int main(int argc, char** argv) {
         std::printf("  t=%8.3f s  %s\n", fb->elapsed, phase.c_str());
         std::fflush(stdout);
       });
+  if (opt.reset) {
+    // The server starts an accepted goal at its next tick: the first state after RESUME.
+    if (!waitFor([&] { return ac.getState() != actionlib::SimpleClientGoalState::PENDING; },
+                 30.0)) {
+      std::fprintf(stderr, "grasp_client: the server did not accept the goal within 30 s\n");
+      ac.cancelGoal();
+      return 1;
+    }
+    rgp::SimControl resume;
+    resume.request.command = rgp::SimControl::Request::RESUME;
+    if (!simControl(resume, "RESUME")) return 1;
+  }
+  const ros::WallTime wall_start = ros::WallTime::now();
   if (!ac.waitForResult(ros::Duration(0)) &&
       !waitFor([&] { return ac.getState().isDone(); }, opt.wall_timeout)) {
     std::fprintf(stderr, "grasp_client: no result after %.0f s of wall time; canceling\n",
@@ -251,7 +265,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const double wall_s = (ros::WallTime::now() - wall_start).toSec();
-  const double sim_s = g_last_stamp.load() - sim_start;
+  const double sim_s = ros::Time::now().toSec() - sim_start;  // /clock (use_sim_time)
   const rgp::GraspPrimitiveResultConstPtr r = ac.getResult();
   if (!r) {
     std::fprintf(stderr, "grasp_client: goal ended %s without a result\n",
@@ -269,6 +283,13 @@ int main(int argc, char** argv) {
               r->table_retreats);
   std::printf("  wall %.3f s for %.3f s of sim time: real-time factor %.2f\n", wall_s, sim_s,
               wall_s > 0.0 ? sim_s / wall_s : 0.0);
+  // One line with every result field at full precision, to compare runs (same seed, lockstep).
+  std::printf("summary: outcome=%s success=%d duration=%.6f grasp_width=%.9f counters=%d,%d,%d,"
+              "%d,%d,%d,%d,%d,%d\n",
+              outcomeName(r->outcome), r->success ? 1 : 0, r->duration, r->grasp_width,
+              r->y_alignment_corrections, r->z_alignment_corrections, r->parallel_face_retries,
+              r->centring_moves, r->regrasps, r->reflex_object_lost, r->reflex_adduction,
+              r->reflex_finger_missed, r->table_retreats);
   std::fflush(stdout);
   spinner.stop();
   return r->success ? 0 : 1;

@@ -35,6 +35,14 @@ constexpr double kTimeJumpS = 1e-6;
 /// controller judges it (SENSOR_FAULT); a stream that stopped is also caught by the wall-time
 /// watchdog (~wrist_timeout_s counts from the last tick).
 constexpr size_t kMaxQueuedWrenches = 100;
+/// An accepted goal that sees no wrist/wrench for this long (wall time) to start on ends
+/// SENSOR_FAULT. Long, because a client may PAUSE the sim, RESET it and send the goal before
+/// it RESUMEs (grasp_client does, for a lockstep trial that starts at a fixed sim time).
+constexpr double kPendingStartTimeoutS = 10.0;
+/// Within this of the start pose, the palm is taken to be at the start pose (what grasp_bench
+/// assumes): the ground truth from SIM_STATE does not round-trip bit for bit.
+constexpr double kAtStartPoseM = 1e-3;
+constexpr double kAtStartPoseRad = 1e-2;
 
 bool finite(double v) { return std::isfinite(v); }
 
@@ -136,6 +144,8 @@ std::string GraspServerOptions::validate() const {
   if (!finite(wrist_timeout_s) || wrist_timeout_s <= 0.0) return "wrist_timeout_s: must be > 0";
   if (!finite(hand_rate_hz) || hand_rate_hz <= 0.0) return "hand_rate_hz: must be > 0";
   if (!finite(tactile_rate_hz) || tactile_rate_hz <= 0.0) return "tactile_rate_hz: must be > 0";
+  if (!finite(stream_wait_periods) || stream_wait_periods < 1.0)
+    return "stream_wait_periods: must be >= 1";
   return "";
 }
 
@@ -150,6 +160,7 @@ GraspServerConfig LoadGraspServerConfig(const ros::NodeHandle& nh) {
   nh.param("lockstep_answer", s.lockstep_answer, s.lockstep_answer);
   nh.param("hand_rate_hz", s.hand_rate_hz, s.hand_rate_hz);
   nh.param("tactile_rate_hz", s.tactile_rate_hz, s.tactile_rate_hz);
+  nh.param("stream_wait_periods", s.stream_wait_periods, s.stream_wait_periods);
   std::string why = s.validate();
   if (!why.empty()) throw std::invalid_argument("~" + why);
   loadRobust(nh, &c.robust);
@@ -172,6 +183,7 @@ std::string DescribeGraspServerConfig(const GraspServerConfig& c) {
     << "lockstep_answer: " << (c.server.lockstep_answer ? "true" : "false") << "\n"
     << "hand_rate_hz: " << c.server.hand_rate_hz << "\n"
     << "tactile_rate_hz: " << c.server.tactile_rate_hz << "\n"
+    << "stream_wait_periods: " << c.server.stream_wait_periods << "\n"
     << "robust:\n";
 #define RGP_DESC_R(f) o << "  " #f ": " << std::fixed << c.robust.f << std::defaultfloat << "\n";
 #define RGP_DESC_RI(f) o << "  " #f ": " << c.robust.f << "\n";
@@ -248,20 +260,21 @@ struct GraspPrimitiveServer::Impl {
   // ---- time ----
   double nowS() const { return have_time ? now_s : ros::Time::now().toSec(); }
 
+  /// The simulator was reset: sim time restarts at 0 (DESIGN.md), with every stream's first
+  /// sample one period after it. A goal accepted but not started yet survives (it starts at 0).
   void onTimeJump(double t) {
     ROS_WARN("grasp_primitive: sim time went back to %.3f s (simulator reset)", t);
     last_wrist_cmd.reset();
     hand_queue.clear();
     tactile_queue.clear();
     wrench_queue.clear();
-    have_hand_stamp = have_tactile_stamp = false;
-    answer_pending = false;
-    last_command_s = -1.0;
+    now_s = 0.0;
+    have_hand_stamp = have_tactile_stamp = true;
+    last_hand_stamp_s = last_tactile_stamp_s = 0.0;
     if (active) {
       finishWith(Outcome::kAborted, "simulator reset (sim time went backwards) during the goal",
                  true);
     }
-    now_s = t;
   }
 
   // ---- sensor callbacks ----
@@ -278,7 +291,9 @@ struct GraspPrimitiveServer::Impl {
   /// at any simulator rate the controller sees the streams as in-process, not as a race.
   bool waitingForStreams(double t) const {
     if (wrench_queue.size() >= kMaxQueuedWrenches) return false;  // a stream stopped: go on
-    const double hand_lag = 1.5 / cfg.server.hand_rate_hz, tactile_lag = 1.5 / cfg.server.tactile_rate_hz;
+    const double k = cfg.server.stream_wait_periods;
+    const double hand_lag = k / cfg.server.hand_rate_hz - kTimeJumpS;
+    const double tactile_lag = k / cfg.server.tactile_rate_hz - kTimeJumpS;
     return (have_hand_stamp && t - last_hand_stamp_s > hand_lag) ||
            (have_tactile_stamp && t - last_tactile_stamp_s > tactile_lag);
   }
@@ -293,10 +308,13 @@ struct GraspPrimitiveServer::Impl {
 
   void tick(const WristFtSample& w) {
     const double t = w.time_s;
+    const double previous_s = now_s;
     now_s = t;
     have_time = true;
     last_wrench_wall = SteadyClock::now();
     have_wrench_wall = true;
+    if (pending_goal && !active) startGoal(previous_s);
+    ControllerOutput out;
     if (active && controller) {
       SensorInputs in;
       in.wrist = w;
@@ -309,18 +327,19 @@ struct GraspPrimitiveServer::Impl {
         in.tactile = tactile_queue.front();
         tactile_queue.pop_front();
       }
-      publish(controller->step(in, t));
+      out = controller->step(in, t);
+    } else {
+      while (!hand_queue.empty() && hand_queue.front().time_s <= t + kTimeJumpS) hand_queue.pop_front();
+      while (!tactile_queue.empty() && tactile_queue.front().time_s <= t + kTimeJumpS)
+        tactile_queue.pop_front();
+    }
+    publishTick(out, t);
+    if (active && controller) {
       const GraspStatus& st = controller->status();
       if (st.phase != last_phase || t - last_feedback_s >= 1.0 / cfg.server.feedback_rate_hz - 1e-9)
         publishFeedback(st, t);
       if (st.done()) finishFromStatus();
     }
-    if (!active) {
-      while (!hand_queue.empty() && hand_queue.front().time_s <= t + kTimeJumpS) hand_queue.pop_front();
-      while (!tactile_queue.empty() && tactile_queue.front().time_s <= t + kTimeJumpS)
-        tactile_queue.pop_front();
-    }
-    if (answer_pending && t >= answer_stamp_s - kTimeJumpS) answerLockstep();
   }
 
   void onJoints(const sensor_msgs::JointState::ConstPtr& msg) {
@@ -340,16 +359,6 @@ struct GraspPrimitiveServer::Impl {
       hand_queue.pop_back();
     hand_queue.push_back(h);
     drain();
-    if (!cfg.server.lockstep_answer) return;
-    // The bridge stamps every command with the newest sensor utime it has seen, which is at
-    // least this state's: any command sent from now on answers it.
-    if (last_command_s >= h.time_s - kTimeJumpS) return;  // a command of this tick answered it
-    if (have_time && now_s >= h.time_s - kTimeJumpS) {
-      answerLockstep();
-    } else {
-      answer_pending = true;  // answered after the tick of the wrench with this stamp
-      answer_stamp_s = h.time_s;
-    }
   }
 
   void onTactile(const TactileArray::ConstPtr& msg) {
@@ -374,6 +383,20 @@ struct GraspPrimitiveServer::Impl {
   }
 
   void onWatchdog(const ros::SteadyTimerEvent&) {
+    if (pending_goal && !active) {
+      const double waited =
+          std::chrono::duration<double>(SteadyClock::now() - pending_since_wall).count();
+      if (waited > kPendingStartTimeoutS) {
+        pending_goal.reset();
+        GraspPrimitiveResult r;
+        r.outcome = GraspPrimitiveResult::SENSOR_FAULT;
+        r.message = "no wrist/wrench to start the goal on for " + num(waited) +
+                    " s of wall time (simulator paused or not running?)";
+        ROS_WARN("grasp_primitive: %s", r.message.c_str());
+        if (server.isActive()) server.setAborted(r, r.message);
+      }
+      return;
+    }
     if (!active || !have_wrench_wall) return;
     const double gap =
         std::chrono::duration<double>(SteadyClock::now() - last_wrench_wall).count();
@@ -383,48 +406,62 @@ struct GraspPrimitiveServer::Impl {
   }
 
   // ---- commands ----
+  /// Commands outside a tick (preemption, faults): stamped with the latest tick's time.
   void publish(const ControllerOutput& out) {
     if (out.hand) {
-      hand_pub.publish(ToRos(*out.hand));
-      noteCommand();
+      HandCommandStamped m = ToRos(*out.hand);
+      m.header.stamp = ros::Time(std::max(0.0, nowS()));
+      hand_pub.publish(m);
     }
     if (out.wrist) {
       WristCommandStamped m = ToRos(*out.wrist, cfg.server.world_frame);
+      m.header.stamp = ros::Time(std::max(0.0, nowS()));
       wrist_pub.publish(m);
       last_wrist_cmd = m;
-      noteCommand();
     }
   }
 
-  void noteCommand() {
-    last_command_s = nowS();
-    answer_pending = false;
-  }
-
-  /// Lockstep: re-sends the last wrist command (idempotent for the arm), or HOLD before any.
-  void answerLockstep() {
-    if (last_wrist_cmd) {
-      wrist_pub.publish(*last_wrist_cmd);
-    } else {
+  /// The answer to the tick at `t`, sent exactly once: the controller's commands, stamped `t`
+  /// (the state they answer). With lockstep_answer, a wrist command always (the last one
+  /// re-sent, idempotent for the arm, or HOLD before any), and both marked as one batch.
+  void publishTick(const ControllerOutput& out, double t) {
+    const ros::Time stamp(std::max(0.0, t));
+    std::optional<HandCommandStamped> hand;
+    if (out.hand) hand = ToRos(*out.hand);
+    if (out.wrist) {
+      last_wrist_cmd = ToRos(*out.wrist, cfg.server.world_frame);
+    } else if (cfg.server.lockstep_answer && !last_wrist_cmd) {
       WristCommand hold;
       hold.mode = WristCommand::Mode::kHold;
-      hold.time_s = nowS();
-      wrist_pub.publish(ToRos(hold, cfg.server.world_frame));
+      last_wrist_cmd = ToRos(hold, cfg.server.world_frame);
     }
-    noteCommand();
+    const bool send_wrist = out.wrist || cfg.server.lockstep_answer;
+    uint8_t batch = 0;
+    if (cfg.server.lockstep_answer) {
+      batch = WristCommandStamped::ANSWER_WRIST;
+      if (hand) batch |= WristCommandStamped::ANSWER_HAND;
+    }
+    if (hand) {
+      hand->header.stamp = stamp;
+      hand->lockstep_answer = batch;
+      hand_pub.publish(*hand);
+    }
+    if (send_wrist) {
+      last_wrist_cmd->header.stamp = stamp;
+      last_wrist_cmd->lockstep_answer = batch;
+      wrist_pub.publish(*last_wrist_cmd);
+    }
   }
 
   void publishHold() {
-    HandCommand hand;  // all fingers and the spread: hold
-    hand.time_s = nowS();
-    hand_pub.publish(ToRos(hand));
+    ControllerOutput hold;
+    hold.hand = HandCommand{};  // all fingers and the spread: hold
+    hold.hand->time_s = nowS();
     WristCommand wrist;
     wrist.mode = WristCommand::Mode::kHold;
     wrist.time_s = nowS();
-    WristCommandStamped m = ToRos(wrist, cfg.server.world_frame);
-    wrist_pub.publish(m);
-    last_wrist_cmd = m;
-    noteCommand();
+    hold.wrist = wrist;
+    publish(hold);
   }
 
   void publishFeedback(const GraspStatus& st, double t) {
@@ -448,6 +485,7 @@ struct GraspPrimitiveServer::Impl {
   // ---- terminal states (one place) ----
   void setTerminal(const GraspPrimitiveResult& r) {
     active = false;
+    pending_goal.reset();
     const Outcome o = static_cast<Outcome>(r.outcome);
     ROS_INFO("grasp_primitive: goal ended %s: %s", toString(o), r.message.c_str());
     if (!server.isActive()) return;
@@ -488,6 +526,7 @@ struct GraspPrimitiveServer::Impl {
     r.message = "invalid goal: " + why;
     ROS_WARN("grasp_primitive: %s", r.message.c_str());
     active = false;
+    pending_goal.reset();
     server.setAborted(r, r.message);
   }
 
@@ -503,9 +542,11 @@ struct GraspPrimitiveServer::Impl {
       r.duration = t - goal_start_s;
       setTerminal(r);
     } else if (server.isActive()) {
+      pending_goal.reset();
       GraspPrimitiveResult r;
       r.outcome = GraspPrimitiveResult::PREEMPTED;
-      r.message = "canceled before it started";
+      r.message = server.isNewGoalAvailable() ? "preempted by a new goal before it started"
+                                              : "canceled before it started";
       server.setPreempted(r, r.message);
     }
   }
@@ -545,14 +586,6 @@ struct GraspPrimitiveServer::Impl {
     Pose start;
     if (why.empty()) why = resolveStartPose(g->start_pose, &start);
     if (!why.empty()) return rejectGoal(why);
-    if (!sensors_ok) {
-      GraspPrimitiveResult r;
-      r.outcome = GraspPrimitiveResult::SENSOR_FAULT;
-      r.message = "hand/sensors_ok is false (or never received): not starting";
-      server.setAborted(r, r.message);
-      return;
-    }
-
     GraspGoal goal;
     goal.start_pose = start;
     goal.max_finger_force_n = g->max_finger_force;
@@ -563,31 +596,63 @@ struct GraspPrimitiveServer::Impl {
     goal.approach_distance_m = g->approach_distance;
     goal.pregrasp_aperture_m = g->pregrasp_aperture;
     goal.timeout_s = g->timeout;
+    // The goal starts at the next tick (startGoal): after a RESET sent while the sim is
+    // paused, that is the first state of the new scene, whenever the client RESUMEs.
+    pending_goal = goal;
+    pending_since_wall = SteadyClock::now();
+    ROS_INFO("grasp_primitive: goal accepted (%s, %s, %.1f N); starts at the next wrist/wrench",
+             toString(goal.controller), toString(goal.preshape), goal.max_finger_force_n);
+  }
 
+  /// Starts the accepted goal at sim time `t0` (the tick before the first controller step).
+  void startGoal(double t0) {
+    const GraspGoal goal = *pending_goal;
+    pending_goal.reset();
+    if (!sensors_ok)
+      ROS_WARN("grasp_primitive: starting while hand/sensors_ok is false (streams resuming?); "
+               "the controller watches its streams itself");
     if (goal.controller == ControllerType::kRobust) {
       auto robust = std::make_unique<RobustController>(cfg.robust);
-      try {
-        const geometry_msgs::TransformStamped tf = tf_buffer.lookupTransform(
-            cfg.server.world_frame, cfg.server.palm_frame, ros::Time(0));
-        robust->setInitialPalmPose(FromRos(tf));
-      } catch (const tf2::TransformException& e) {
-        ROS_WARN("grasp_primitive: no %s <- %s transform (%s); assuming the palm is at the "
-                 "start pose",
-                 cfg.server.world_frame.c_str(), cfg.server.palm_frame.c_str(), e.what());
-      }
+      seedPalmPose(goal.start_pose, t0, robust.get());
       controller = std::move(robust);
     } else {
       controller = std::make_unique<NaiveController>(cfg.naive, cfg.robust.geometry);
     }
-    goal_start_s = nowS();
+    goal_start_s = t0;
     const std::string err = controller->start(goal, goal_start_s);
     if (!err.empty()) return rejectGoal(err);
     active = true;
     last_phase.clear();
-    ROS_INFO("grasp_primitive: goal accepted (%s, %s, %.1f N) at t = %.3f s",
+    ROS_INFO("grasp_primitive: goal started (%s, %s, %.1f N) at t = %.3f s",
              toString(goal.controller), toString(goal.preshape), goal.max_finger_force_n,
              goal_start_s);
     publishFeedback(controller->status(), goal_start_s);
+  }
+
+  /// The palm's pose from tf seeds the robust controller's motion, unless it is from before a
+  /// reset (stamped after t0) or the palm is at the start pose already (then the controller
+  /// starts from the start pose exactly, as in grasp_bench).
+  void seedPalmPose(const Pose& start, double t0, RobustController* robust) {
+    try {
+      const geometry_msgs::TransformStamped tf = tf_buffer.lookupTransform(
+          cfg.server.world_frame, cfg.server.palm_frame, ros::Time(0));
+      if (tf.header.stamp.toSec() > t0 + kTimeJumpS) {
+        ROS_WARN("grasp_primitive: %s <- %s is from before the reset (%.3f s > %.3f s); "
+                 "assuming the palm is at the start pose",
+                 cfg.server.world_frame.c_str(), cfg.server.palm_frame.c_str(),
+                 tf.header.stamp.toSec(), t0);
+        return;
+      }
+      const Pose palm = FromRos(tf);
+      if ((palm.position_m - start.position_m).norm() <= kAtStartPoseM &&
+          palm.orientation.angularDistance(start.orientation) <= kAtStartPoseRad)
+        return;
+      robust->setInitialPalmPose(palm);
+    } catch (const tf2::TransformException& e) {
+      ROS_WARN("grasp_primitive: no %s <- %s transform (%s); assuming the palm is at the "
+               "start pose",
+               cfg.server.world_frame.c_str(), cfg.server.palm_frame.c_str(), e.what());
+    }
   }
 
   ros::NodeHandle nh;
@@ -619,9 +684,8 @@ struct GraspPrimitiveServer::Impl {
   std::deque<TactileFrame> tactile_queue;
 
   std::optional<WristCommandStamped> last_wrist_cmd;
-  double last_command_s = -1.0;
-  bool answer_pending = false;
-  double answer_stamp_s = 0.0;
+  std::optional<GraspGoal> pending_goal;  ///< accepted, starts at the next tick
+  SteadyClock::time_point pending_since_wall;
 };
 
 GraspPrimitiveServer::GraspPrimitiveServer(const ros::NodeHandle& nh,

@@ -4,8 +4,11 @@ SimpleActionClient (what an outside integrator would use).
 
   grasp_action_test.py --suite=invalid   every invalid-goal case -> INVALID_GOAL naming the field
   grasp_action_test.py --suite=cancel    cancel during the approach -> PREEMPTED within 0.5 s of
-                                         sim time, fingers held/opened, wrist backed off
-  grasp_action_test.py --suite=grasp     grasp_client: box2 optimal succeeds (exit code 0)
+                                         sim time, fingers held/opened, wrist backed off; a new
+                                         goal preempts the running one (PREEMPTED, the new one
+                                         runs); the sim paused mid-grasp -> SENSOR_FAULT, hand held
+  grasp_action_test.py --suite=grasp     grasp_client: box2 optimal succeeds (exit code 0), and
+                                         the same seed run again gives the same result (lockstep)
 """
 import math
 import subprocess
@@ -24,12 +27,14 @@ from std_msgs.msg import Bool
 from robust_grasp_primitive.msg import (GraspPrimitiveAction, GraspPrimitiveGoal,
                                         GraspPrimitiveResult, HandCommandStamped,
                                         WristCommandStamped)
+from robust_grasp_primitive.srv import SimControl, SimControlRequest
 
 PKG = "robust_grasp_primitive"
 SERVER_WAIT_S = 60.0       # wall: node start-up under a loaded test host
 RESULT_WAIT_S = 10.0       # wall: an invalid goal is refused at once
 APPROACH_WAIT_S = 120.0    # wall: preshape + tare before the approach
 PREEMPT_SIM_LIMIT_S = 0.5  # sim time from cancel to the result (issue 5)
+FAULT_WAIT_S = 10.0        # wall: a paused sim is a stale sensor well within this
 
 
 def valid_goal():
@@ -211,17 +216,97 @@ class Cancel(unittest.TestCase):
         self.assertTrue(wrist_after, "no wrist command after cancel")
 
 
+    def test_new_goal_preempts_the_running_one(self):
+        s = self.streams
+        self.assertTrue(wait_until(lambda: s.sensors_ok and s.now() > 0.2, SERVER_WAIT_S),
+                        "sensors never became ok")
+        first_phases, second_phases = [], []
+        self.client.send_goal(valid_goal(), feedback_cb=lambda fb: first_phases.append(fb.phase))
+        self.assertTrue(wait_until(lambda: "preshape" in first_phases or "tare" in first_phases,
+                                   APPROACH_WAIT_S),
+                        "the first goal never started; phases: %s" % sorted(set(first_phases)))
+        # A second stock client: SimpleActionClient follows one goal, so the first keeps its own.
+        other = actionlib.SimpleActionClient("grasp_primitive", GraspPrimitiveAction)
+        self.assertTrue(other.wait_for_server(rospy.Duration(SERVER_WAIT_S)))
+        other.send_goal(valid_goal(), feedback_cb=lambda fb: second_phases.append(fb.phase))
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(30.0)),
+                        "the first goal did not end")
+        self.assertEqual(self.client.get_state(), GoalStatus.PREEMPTED)
+        r = self.client.get_result()
+        self.assertEqual(r.outcome, GraspPrimitiveResult.PREEMPTED, r.message)
+        self.assertIn("new goal", r.message)
+        # The second one runs: it reaches the approach (then it is canceled to end the test).
+        self.assertTrue(wait_until(lambda: "approach" in second_phases, APPROACH_WAIT_S),
+                        "the second goal did not run; phases: %s" % sorted(set(second_phases)))
+        self.assertEqual(other.get_state(), GoalStatus.ACTIVE)
+        other.cancel_goal()
+        self.assertTrue(other.wait_for_result(rospy.Duration(30.0)), "no result after cancel")
+        self.assertEqual(other.get_state(), GoalStatus.PREEMPTED)
+
+    def test_pause_mid_grasp_is_a_sensor_fault(self):
+        s = self.streams
+        self.assertTrue(wait_until(lambda: s.sensors_ok and s.now() > 0.2, SERVER_WAIT_S),
+                        "sensors never became ok")
+        rospy.wait_for_service("sim/control", SERVER_WAIT_S)
+        control = rospy.ServiceProxy("sim/control", SimControl)
+        phases = []
+        self.client.send_goal(valid_goal(), feedback_cb=lambda fb: phases.append(fb.phase))
+        self.assertTrue(wait_until(lambda: "approach" in phases, APPROACH_WAIT_S),
+                        "never reached the approach; phases: %s" % sorted(set(phases)))
+        with s.lock:
+            n_hand = len(s.hand)
+        try:
+            self.assertTrue(control(SimControlRequest(command=SimControlRequest.PAUSE)).success)
+            self.assertTrue(self.client.wait_for_result(rospy.Duration(FAULT_WAIT_S)),
+                            "no result %.0f s after the sim was paused" % FAULT_WAIT_S)
+            self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
+            r = self.client.get_result()
+            self.assertEqual(r.outcome, GraspPrimitiveResult.SENSOR_FAULT, r.message)
+            self.assertIn("hold", r.message)
+            # The hand stopped: a command holding every finger after the pause.
+            self.assertTrue(wait_until(lambda: len(s.hand) > n_hand, 5.0),
+                            "no hand command after the pause")
+            with s.lock:
+                held = [m for _, m in s.hand[n_hand:]
+                        if all(mode == HandCommandStamped.FINGER_HOLD
+                               for mode in bytearray(m.finger_mode))]
+            self.assertTrue(held, "no hand command holding every finger after the fault")
+        finally:
+            control(SimControlRequest(command=SimControlRequest.RESUME))
+
+
+def run_client(seed):
+    cmd = ["rosrun", PKG, "grasp_client", "--object", "box2", "--condition", "optimal",
+           "--seed", str(seed), "--wall-timeout", "300"]
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                       universal_newlines=True)
+    sys.stdout.write(p.stdout)
+    summary = [l for l in p.stdout.splitlines() if l.startswith("summary:")]
+    return p, (summary[0] if summary else None)
+
+
 class Grasp(unittest.TestCase):
-    def test_box2_optimal(self):
+    """In lockstep: each trial starts at sim time 0 of a RESET scene, whatever the wall time."""
+    first = None
+
+    @classmethod
+    def setUpClass(cls):
         rospy.init_node("grasp_action_test", anonymous=True)
-        seed = rospy.get_param("~seed", 1)
-        cmd = ["rosrun", PKG, "grasp_client", "--object", "box2", "--condition", "optimal",
-               "--seed", str(seed), "--wall-timeout", "400"]
-        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                           universal_newlines=True)
-        sys.stdout.write(p.stdout)
+        cls.seed = rospy.get_param("~seed", 1)
+
+    def test_1_box2_optimal_succeeds(self):
+        p, summary = run_client(self.seed)
         self.assertEqual(p.returncode, 0, "grasp_client failed:\n" + p.stdout)
         self.assertIn("RESULT: SUCCEEDED", p.stdout.upper())
+        Grasp.first = summary
+
+    def test_2_same_seed_same_result(self):
+        if Grasp.first is None:
+            self.skipTest("the first run did not succeed")
+        p, summary = run_client(self.seed)
+        self.assertEqual(p.returncode, 0, "grasp_client failed:\n" + p.stdout)
+        # outcome, success, duration (sim s), grasp width and every counter
+        self.assertEqual(summary, Grasp.first)
 
 
 if __name__ == "__main__":

@@ -7,8 +7,10 @@
 //
 // Time: the controller is ticked on every wrist/wrench message (1 kHz) with the message's
 // stamp (sim time, what /clock carries), and with the joint states and tactile frames that
-// arrived since the previous tick. A stamp going backwards (the simulator was RESET) resets the
-// server's stream bookkeeping.
+// arrived since the previous tick. A stamp going backwards (the simulator was RESET; sim time
+// restarts at 0) resets the server's stream bookkeeping. An accepted goal starts at the next
+// tick, at the sim time of the tick before it (0 after a reset), as grasp_bench starts its
+// controller at the time of the last state before the first step.
 //
 // Names (relative to the node handle; remappable):
 //   action     grasp_primitive (robust_grasp_primitive/GraspPrimitive)
@@ -43,13 +45,20 @@ struct GraspServerOptions {
   /// the controllers watch their streams themselves (RobustConfig::wrist_stale_s, 3 periods);
   /// this catches a stream that stopped altogether, when no tick comes to notice it.
   double wrist_timeout_s = 0.1;
-  /// Answer every hand/joint_states with a command (re-sending the last wrist command when
-  /// the controller has nothing new), so that grasp_sim --lockstep never waits out its time-out.
+  /// Answer every tick (every wrist/wrench) exactly once: the controller's hand command if it
+  /// has one and a wrist command (its own, else the last one re-sent, HOLD before any), both
+  /// stamped with the tick's sim time and marked as one batch (lockstep_answer), so that
+  /// grasp_sim --lockstep never waits out its time-out and applies them at a fixed step.
   bool lockstep_answer = true;
   /// Nominal rates (Hz, sim time) of hand/joint_states and hand/tactile: a tick waits while
-  /// either stream is more than 1.5 of its periods behind the wrench being ticked.
+  /// either stream is more than stream_wait_periods of its periods behind the wrench being
+  /// ticked.
   double hand_rate_hz = 200.0;
   double tactile_rate_hz = 50.0;
+  /// 1.5 tolerates jitter; 1.0 makes every tick see exactly the samples stamped at or before
+  /// it (streams exactly periodic in sim time, as grasp_sim's: the lockstep launch files use
+  /// it, so that a trial does not depend on which topic's message arrived first).
+  double stream_wait_periods = 1.5;
 
   /// Empty when usable, else "field: why".
   std::string validate() const;

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Runs the same trials in-process (grasp_bench) and through the full stack (grasp_sim --lockstep
+# + lcm_bridge + grasp_primitive_node + grasp_client), and prints one line per trial with both
+# outcomes. Needs a built workspace sourced (devel/setup.bash) and a free ROS master port.
+#
+#   test/ros/compare_with_bench.sh [OBJECTS] [TRIALS] [SEED] [LOCKSTEP_PERIOD]
+#   e.g. test/ros/compare_with_bench.sh box1,box2,cylinder2,cylinder4 5 1 0.001
+#
+# Environment: RGP_PORT (ROS master port, default 11741), RGP_LCM_PORT (default 7741),
+# RGP_OUT (directory for the logs, default a temporary one).
+set -euo pipefail
+objects="${1:-box1,box2,cylinder2,cylinder4}"
+trials="${2:-5}"
+seed="${3:-1}"
+period="${4:-0.001}"
+port="${RGP_PORT:-11741}"
+lcm_port="${RGP_LCM_PORT:-7741}"
+out="${RGP_OUT:-$(mktemp -d)}"
+mkdir -p "${out}"
+export ROS_MASTER_URI="http://localhost:${port}"
+rosrun robust_grasp_primitive grasp_bench --object "${objects}" --condition optimal --controller robust --trials "${trials}" \
+  --seed "${seed}" --out "${out}/bench" > "${out}/bench.log" 2>&1
+
+roslaunch -p "${port}" robust_grasp_primitive sim.launch rate:=max lockstep:=true \
+  lockstep_period:="${period}" min_stale_timeout_s:=0.25 clock_min_interval_s:=0.005 \
+  lcm_url:="udpm://239.255.76.67:${lcm_port}?ttl=0" > "${out}/sim.log" 2>&1 &
+sim_pid=$!
+roslaunch -p "${port}" robust_grasp_primitive grasp_primitive.launch lockstep:=true \
+  wrist_timeout_s:=0.5 > "${out}/node.log" 2>&1 &
+node_pid=$!
+trap 'kill -INT ${node_pid} ${sim_pid} 2>/dev/null; wait 2>/dev/null' EXIT
+sleep 5
+
+printf '%-10s %-5s %-22s %-12s %-12s %-9s %-9s %s\n' object trial seed bench stack \
+  bench_s stack_s rtf
+tail -n +2 "${out}/bench/trials.csv" | while IFS=, read -r obj cond ctrl trial tseed succ outcome \
+    ttl simt rest; do
+  log="${out}/client_${obj}_${trial}.log"
+  rosrun robust_grasp_primitive grasp_client --object "${obj}" --condition optimal \
+    --seed "${tseed}" --wall-timeout 600 > "${log}" 2>&1 || true
+  stack="$(sed -n 's/^summary: outcome=\([A-Z_]*\).*/\1/p' "${log}")"
+  dur="$(sed -n 's/^summary: .*duration=\([0-9.]*\).*/\1/p' "${log}")"
+  rtf="$(sed -n 's/.*real-time factor \([0-9.]*\).*/\1/p' "${log}")"
+  # the bench's sim_time_s includes the 10 s hold after the controller is done
+  printf '%-10s %-5s %-22s %-12s %-12s %-9s %-9s %s\n' "${obj}" "${trial}" "${tseed}" \
+    "${outcome}" "${stack:-none}" "$(awk -v s="${simt}" 'BEGIN{printf "%.3f", s-10}')" \
+    "${dur:-?}" "${rtf:-?}"
+done
