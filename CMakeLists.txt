@@ -15,7 +15,7 @@ add_compile_options(-Wall -Wextra)
 # ${catkin_LIBRARIES}.
 find_package(catkin REQUIRED COMPONENTS
   roscpp std_msgs geometry_msgs sensor_msgs rosgraph_msgs diagnostic_msgs tf2_ros
-  message_generation actionlib actionlib_msgs)
+  message_generation actionlib actionlib_msgs visualization_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 # ODE and LCM ship pkg-config files on Debian 12 and Ubuntu 20.04 (no CMake configs there).
@@ -62,7 +62,7 @@ catkin_package(
   LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_sim ${PROJECT_NAME}_lcm ${PROJECT_NAME}_ros
     ${PROJECT_NAME}_action_server
   CATKIN_DEPENDS roscpp std_msgs geometry_msgs sensor_msgs rosgraph_msgs diagnostic_msgs tf2_ros
-    message_runtime actionlib actionlib_msgs
+    message_runtime actionlib actionlib_msgs visualization_msgs
   DEPENDS EIGEN3 ODE LCM)
 
 # ---------------------------------------------------------------------------------------------
@@ -177,11 +177,15 @@ target_link_libraries(grasp_primitive_node ${PROJECT_NAME}_action_server)
 add_executable(grasp_client src/nodes/grasp_client.cpp)
 target_link_libraries(grasp_client ${PROJECT_NAME}_ros ${PROJECT_NAME}_sim)
 add_dependencies(grasp_client ${PROJECT_NAME}_generate_messages_cpp)
+# RViz markers (object from the ground-truth frame, tactile cells, pad forces): display only.
+add_executable(grasp_markers src/nodes/grasp_markers.cpp)
+target_link_libraries(grasp_markers ${PROJECT_NAME}_ros ${PROJECT_NAME}_sim)
+add_dependencies(grasp_markers ${PROJECT_NAME}_generate_messages_cpp)
 install(TARGETS ${PROJECT_NAME}_action_server
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS grasp_primitive_node grasp_client
+install(TARGETS grasp_primitive_node grasp_client grasp_markers
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)
 install(PROGRAMS test/ros/grasp_action_test.py
@@ -245,8 +249,9 @@ if(CATKIN_ENABLE_TESTING)
   # grasp-primitive action server: invalid goals, cancel, a full-stack grasp (python3 actionlib).
   add_rostest(test/ros/grasp_action_invalid.test DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)
   add_rostest(test/ros/grasp_action_cancel.test DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)
-  # test/ros/grasp_full_stack.test (grasp_client box2 optimal, lockstep) is not registered yet:
-  # it passes 3 runs in 5; the others end SENSOR_FAULT (HAND_STATE stale) -- see issue 5 notes.
+  # grasp_client box2 optimal in lockstep succeeds, twice with the same result.
+  add_rostest(test/ros/grasp_full_stack.test
+    DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node grasp_client)
 
   # grasp_bench analysis: Wilson intervals, paper data, merge/shards, report, user conditions.
   catkin_add_gtest(test_bench_report test/unit/test_bench_report.cpp)

@@ -33,6 +33,7 @@
   <!-- ros layer: the grasp-primitive action server -->
   <depend>actionlib</depend>
   <depend>actionlib_msgs</depend>
+  <depend>visualization_msgs</depend>
   <test_depend>rospy</test_depend>
   <build_depend>message_generation</build_depend>
   <build_export_depend>message_runtime</build_export_depend>

@@ -3,7 +3,8 @@
      required, so roslaunch ends when the trial ends; its output is the trial's result.
 
      roslaunch robust_grasp_primitive demo.launch [object:=box2] [controller:=robust|naive]
-         [condition:=optimal] [seed:=1] [lockstep:=true] [rate:=max] [rviz:=false]
+         [condition:=optimal] [seed:=1] [lockstep:=true] [lockstep_period:=0.001] [rate:=max]
+         [rviz:=false]
 
      lockstep with rate:=max runs as fast as the round trip sim -> bridge -> node -> bridge ->
      sim allows; rate:=realtime lockstep:=false is what a real robot would see. -->
@@ -13,6 +14,10 @@
   <arg name="condition" default="optimal"/>
   <arg name="seed" default="1"/>
   <arg name="lockstep" default="true"/>
+  <!-- 0.001: the sim waits for the controller's answer after every step, so that its commands
+       act from the next step, as in grasp_bench; 0.005: once per HAND_STATE (faster, commands
+       then act at the end of each 5 ms period). -->
+  <arg name="lockstep_period" default="0.001"/>
   <arg name="rate" default="max"/>
   <arg name="rviz" default="false"/>
   <arg name="lcm_url" default="udpm://239.255.76.67:7667?ttl=0"/>
@@ -24,15 +29,29 @@
     <arg name="object" value="$(arg object)"/>
     <arg name="rate" value="$(arg rate)"/>
     <arg name="lockstep" value="$(arg lockstep)"/>
+    <arg name="lockstep_period" value="$(arg lockstep_period)"/>
     <arg name="lcm_url" value="$(arg lcm_url)"/>
     <arg name="min_stale_timeout_s" value="$(arg min_stale_timeout_s)"/>
+    <!-- /clock at 200 Hz of sim time: fewer wake-ups of every use_sim_time node -->
+    <arg if="$(arg lockstep)" name="clock_min_interval_s" value="0.005"/>
   </include>
-  <include file="$(find robust_grasp_primitive)/launch/grasp_primitive.launch"/>
+  <include file="$(find robust_grasp_primitive)/launch/grasp_primitive.launch">
+    <arg name="lockstep" value="$(arg lockstep)"/>
+    <!-- in lockstep the sim waits for the node; only a longer wall-time gap is a fault -->
+    <arg if="$(arg lockstep)" name="wrist_timeout_s" value="0.5"/>
+  </include>
 
   <node pkg="robust_grasp_primitive" type="grasp_client" name="grasp_client" required="true"
         output="screen"
         args="--object $(arg object) --condition $(arg condition) --controller $(arg controller) --seed $(arg seed) $(arg client_args)"/>
 
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
-        args="-d $(find robust_grasp_primitive)/rviz/grasp_primitive.rviz"/>
+  <!-- rviz:=true: the hand (robot_description), the object at its ground-truth frame, tactile
+       cells and pad forces (grasp_markers), the wrist wrench. Display only. -->
+  <group if="$(arg rviz)">
+    <node pkg="robust_grasp_primitive" type="grasp_markers" name="grasp_markers">
+      <param name="object" value="$(arg object)"/>
+    </node>
+    <node pkg="rviz" type="rviz" name="rviz"
+          args="-d $(find robust_grasp_primitive)/rviz/grasp_primitive.rviz"/>
+  </group>
 </launch>
