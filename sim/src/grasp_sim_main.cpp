@@ -125,6 +125,15 @@ int main(int argc, char** argv) {
         s.sim_time_s, s.wall_time_s, rtf, countsLine(s).c_str(),
         static_cast<long long>(s.malformed_commands), static_cast<long long>(s.rejected_commands),
         static_cast<long long>(s.lockstep_timeouts));
+    if (s.lockstep_waits > 0) {
+      // Wall time waiting for the controller's answers vs the rest (physics, publishing).
+      std::printf("grasp_sim: lockstep: %lld waits, %.3f s waiting (%.0f us each), %.3f s "
+                  "stepping and publishing (%.0f us per step)\n",
+                  static_cast<long long>(s.lockstep_waits), s.lockstep_wait_s,
+                  1e6 * s.lockstep_wait_s / static_cast<double>(s.lockstep_waits),
+                  s.wall_time_s - s.lockstep_wait_s,
+                  s.steps > 0 ? 1e6 * (s.wall_time_s - s.lockstep_wait_s) / s.steps : 0.0);
+    }
     std::fflush(stdout);
     return 0;
   } catch (const std::exception& e) {

@@ -433,6 +433,13 @@ struct SimServer::Impl {
   /// Commands are only handled here (and while paused), never between two waits, so each one
   /// acts from a step fixed by the state it answers, not by when it happened to arrive.
   void lockstepWait(int64_t hand_utime) {
+    const auto started = Clock::now();
+    ++stats.lockstep_waits;
+    struct AddWait {
+      Impl* self;
+      Clock::time_point t0;
+      ~AddWait() { self->stats.lockstep_wait_s += secondsSince(t0); }
+    } add_wait{this, started};
     const uint64_t epoch = reset_epoch;
     // Steps run by STEP while paused wait too; only a PAUSE that arrives now ends the wait.
     const bool paused_before = paused;

@@ -34,6 +34,8 @@ struct SimServerStats {
   int64_t malformed_commands = 0;  ///< packets that did not decode (dropped)
   int64_t rejected_commands = 0;   ///< decoded but refused (non-finite, unknown object, ...)
   int64_t lockstep_timeouts = 0;
+  int64_t lockstep_waits = 0;    ///< lockstep waits for a command (one per control period)
+  double lockstep_wait_s = 0.0;  ///< steady_clock seconds spent in them (the round trip)
   double sim_time_s = 0.0;   ///< simulated seconds run (steps x step; all resets together)
   double wall_time_s = 0.0;  ///< steady_clock seconds spent in run()
 };
