@@ -21,8 +21,9 @@
   <arg name="rate" default="max"/>
   <arg name="rviz" default="false"/>
   <arg name="lcm_url" default="udpm://239.255.76.67:7667?ttl=0"/>
-  <!-- In lockstep the streams pause while the node computes; a short pause is not a fault. -->
-  <arg name="min_stale_timeout_s" default="0.25"/>
+  <!-- In lockstep the streams pause whenever a process is slow to run (the sim waits for the
+       node): on a loaded host that can be a few hundred ms, which is no sensor fault. -->
+  <arg name="min_stale_timeout_s" default="2.0"/>
   <arg name="client_args" default="" doc="extra grasp_client options, e.g. '--max-force 10'"/>
 
   <include file="$(find robust_grasp_primitive)/launch/sim.launch">
@@ -37,8 +38,9 @@
   </include>
   <include file="$(find robust_grasp_primitive)/launch/grasp_primitive.launch">
     <arg name="lockstep" value="$(arg lockstep)"/>
+    <arg name="lockstep_period" value="$(arg lockstep_period)"/>
     <!-- in lockstep the sim waits for the node; only a longer wall-time gap is a fault -->
-    <arg if="$(arg lockstep)" name="wrist_timeout_s" value="0.5"/>
+    <arg if="$(arg lockstep)" name="wrist_timeout_s" value="2.0"/>
   </include>
 
   <node pkg="robust_grasp_primitive" type="grasp_client" name="grasp_client" required="true"

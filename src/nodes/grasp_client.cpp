@@ -133,7 +133,16 @@ const char* outcomeName(uint8_t o) { return rgp::toString(static_cast<rgp::Outco
 }  // namespace
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "grasp_client", ros::init_options::AnonymousName);
+  // Goal stamps in wall time: SimpleActionServer cancels a goal stamped earlier than the last
+  // one it took, and sim time goes back to 0 at every RESET, so a sim-time stamp (what
+  // ros::Time::now() gives under use_sim_time) would get a goal sent after a reset canceled
+  // whenever an earlier goal was sent later in an earlier scene. This node takes no time from
+  // /clock (remapped away); its ros::Time is set from the wall clock just before the goal.
+  std::vector<char*> ros_argv(argv, argv + argc);
+  static char kNoClock[] = "/clock:=/grasp_client_ignores_clock";
+  ros_argv.push_back(kNoClock);
+  int ros_argc = static_cast<int>(ros_argv.size());
+  ros::init(ros_argc, ros_argv.data(), "grasp_client", ros::init_options::AnonymousName);
   std::vector<std::string> args;
   ros::removeROSArgs(argc, argv, args);
   args.erase(args.begin());
@@ -232,7 +241,11 @@ int main(int argc, char** argv) {
   }
 
   // Sim time of the trial: from the reset (0) or from now.
-  const double sim_start = opt.reset ? 0.0 : ros::Time::now().toSec();
+  if (ros::Time::isSimTime()) {
+    ros::Time wall_stamp;
+    wall_stamp.fromNSec(ros::WallTime::now().toNSec());
+    ros::Time::setNow(wall_stamp);
+  }
   std::string phase;
   ac.sendGoal(
       goal, actionlib::SimpleActionClient<rgp::GraspPrimitiveAction>::SimpleDoneCallback(),
@@ -265,15 +278,19 @@ int main(int argc, char** argv) {
     return 1;
   }
   const double wall_s = (ros::WallTime::now() - wall_start).toSec();
-  const double sim_s = ros::Time::now().toSec() - sim_start;  // /clock (use_sim_time)
   const rgp::GraspPrimitiveResultConstPtr r = ac.getResult();
   if (!r) {
     std::fprintf(stderr, "grasp_client: goal ended %s without a result\n",
                  ac.getState().toString().c_str());
     return 1;
   }
+  const double sim_s = r->duration;  // the goal's sim time, as the server measured it
   std::printf("result: %s success=%d  %s\n", outcomeName(r->outcome), r->success ? 1 : 0,
               r->message.c_str());
+  if (r->outcome == 0) {  // not set by the server: actionlib ended the goal itself
+    std::printf("  goal state %s: %s\n", ac.getState().toString().c_str(),
+                ac.getState().getText().c_str());
+  }
   std::printf("  duration %.3f s (sim), grasp width %.4f m, y/z corrections %d/%d, parallel "
               "retries %d, centring %d, regrasps %d, reflexes lost/adduction/missed %d/%d/%d, "
               "table retreats %d\n",

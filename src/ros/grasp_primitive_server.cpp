@@ -144,6 +144,8 @@ std::string GraspServerOptions::validate() const {
   if (!finite(wrist_timeout_s) || wrist_timeout_s <= 0.0) return "wrist_timeout_s: must be > 0";
   if (!finite(hand_rate_hz) || hand_rate_hz <= 0.0) return "hand_rate_hz: must be > 0";
   if (!finite(tactile_rate_hz) || tactile_rate_hz <= 0.0) return "tactile_rate_hz: must be > 0";
+  if (!finite(lockstep_period_s) || lockstep_period_s < 1e-6)
+    return "lockstep_period_s: must be >= 1e-6 s";
   if (!finite(stream_wait_periods) || stream_wait_periods < 1.0)
     return "stream_wait_periods: must be >= 1";
   return "";
@@ -161,6 +163,7 @@ GraspServerConfig LoadGraspServerConfig(const ros::NodeHandle& nh) {
   nh.param("hand_rate_hz", s.hand_rate_hz, s.hand_rate_hz);
   nh.param("tactile_rate_hz", s.tactile_rate_hz, s.tactile_rate_hz);
   nh.param("stream_wait_periods", s.stream_wait_periods, s.stream_wait_periods);
+  nh.param("lockstep_period_s", s.lockstep_period_s, s.lockstep_period_s);
   std::string why = s.validate();
   if (!why.empty()) throw std::invalid_argument("~" + why);
   loadRobust(nh, &c.robust);
@@ -184,6 +187,7 @@ std::string DescribeGraspServerConfig(const GraspServerConfig& c) {
     << "hand_rate_hz: " << c.server.hand_rate_hz << "\n"
     << "tactile_rate_hz: " << c.server.tactile_rate_hz << "\n"
     << "stream_wait_periods: " << c.server.stream_wait_periods << "\n"
+    << "lockstep_period_s: " << c.server.lockstep_period_s << "\n"
     << "robust:\n";
 #define RGP_DESC_R(f) o << "  " #f ": " << std::fixed << c.robust.f << std::defaultfloat << "\n";
 #define RGP_DESC_RI(f) o << "  " #f ": " << c.robust.f << "\n";
@@ -314,6 +318,7 @@ struct GraspPrimitiveServer::Impl {
     last_wrench_wall = SteadyClock::now();
     have_wrench_wall = true;
     if (pending_goal && !active) startGoal(previous_s);
+    const SteadyClock::time_point tick_wall = last_wrench_wall;
     ControllerOutput out;
     if (active && controller) {
       SensorInputs in;
@@ -335,6 +340,8 @@ struct GraspPrimitiveServer::Impl {
     }
     publishTick(out, t);
     if (active && controller) {
+      ++goal_ticks;
+      goal_tick_wall_s += std::chrono::duration<double>(SteadyClock::now() - tick_wall).count();
       const GraspStatus& st = controller->status();
       if (st.phase != last_phase || t - last_feedback_s >= 1.0 / cfg.server.feedback_rate_hz - 1e-9)
         publishFeedback(st, t);
@@ -422,23 +429,27 @@ struct GraspPrimitiveServer::Impl {
   }
 
   /// The answer to the tick at `t`, sent exactly once: the controller's commands, stamped `t`
-  /// (the state they answer). With lockstep_answer, a wrist command always (the last one
-  /// re-sent, idempotent for the arm, or HOLD before any), and both marked as one batch.
+  /// (the state they answer). With lockstep_answer, at the ticks the sim waits on, a wrist
+  /// command always (the last one re-sent, idempotent for the arm, or HOLD before any); the
+  /// commands of one tick are marked as one batch.
   void publishTick(const ControllerOutput& out, double t) {
     const ros::Time stamp(std::max(0.0, t));
+    const int64_t period_us = std::max<int64_t>(1, std::llround(cfg.server.lockstep_period_s * 1e6));
+    const bool full_answer =
+        cfg.server.lockstep_answer && RosTimeToUtime(stamp) % period_us == 0;
     std::optional<HandCommandStamped> hand;
     if (out.hand) hand = ToRos(*out.hand);
     if (out.wrist) {
       last_wrist_cmd = ToRos(*out.wrist, cfg.server.world_frame);
-    } else if (cfg.server.lockstep_answer && !last_wrist_cmd) {
+    } else if (full_answer && !last_wrist_cmd) {
       WristCommand hold;
       hold.mode = WristCommand::Mode::kHold;
       last_wrist_cmd = ToRos(hold, cfg.server.world_frame);
     }
-    const bool send_wrist = out.wrist || cfg.server.lockstep_answer;
+    const bool send_wrist = out.wrist || full_answer;
     uint8_t batch = 0;
     if (cfg.server.lockstep_answer) {
-      batch = WristCommandStamped::ANSWER_WRIST;
+      if (send_wrist) batch |= WristCommandStamped::ANSWER_WRIST;
       if (hand) batch |= WristCommandStamped::ANSWER_HAND;
     }
     if (hand) {
@@ -484,10 +495,19 @@ struct GraspPrimitiveServer::Impl {
 
   // ---- terminal states (one place) ----
   void setTerminal(const GraspPrimitiveResult& r) {
-    active = false;
     pending_goal.reset();
     const Outcome o = static_cast<Outcome>(r.outcome);
     ROS_INFO("grasp_primitive: goal ended %s: %s", toString(o), r.message.c_str());
+    if (active && goal_ticks > 0) {
+      // Where a lockstep trial's wall time goes: this node's share of each tick.
+      const double wall =
+          std::chrono::duration<double>(SteadyClock::now() - goal_start_wall).count();
+      ROS_INFO("grasp_primitive: %lld ticks in %.3f s of wall time (%.0f us each), %.0f us of "
+               "them in this node (controller step and publishing)",
+               static_cast<long long>(goal_ticks), wall, 1e6 * wall / goal_ticks,
+               1e6 * goal_tick_wall_s / goal_ticks);
+    }
+    active = false;
     if (!server.isActive()) return;
     if (o == Outcome::kSucceeded)
       server.setSucceeded(r, r.message);
@@ -622,6 +642,9 @@ struct GraspPrimitiveServer::Impl {
     const std::string err = controller->start(goal, goal_start_s);
     if (!err.empty()) return rejectGoal(err);
     active = true;
+    goal_ticks = 0;
+    goal_tick_wall_s = 0.0;
+    goal_start_wall = SteadyClock::now();
     last_phase.clear();
     ROS_INFO("grasp_primitive: goal started (%s, %s, %.1f N) at t = %.3f s",
              toString(goal.controller), toString(goal.preshape), goal.max_finger_force_n,
@@ -685,6 +708,9 @@ struct GraspPrimitiveServer::Impl {
 
   std::optional<WristCommandStamped> last_wrist_cmd;
   std::optional<GraspGoal> pending_goal;  ///< accepted, starts at the next tick
+  int64_t goal_ticks = 0;                 ///< ticks of the running goal, for the log
+  double goal_tick_wall_s = 0.0;          ///< wall time spent in them
+  SteadyClock::time_point goal_start_wall;
   SteadyClock::time_point pending_since_wall;
 };
 

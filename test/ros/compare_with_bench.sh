@@ -22,11 +22,11 @@ rosrun robust_grasp_primitive grasp_bench --object "${objects}" --condition opti
   --seed "${seed}" --out "${out}/bench" > "${out}/bench.log" 2>&1
 
 roslaunch -p "${port}" robust_grasp_primitive sim.launch rate:=max lockstep:=true \
-  lockstep_period:="${period}" min_stale_timeout_s:=0.25 clock_min_interval_s:=0.005 \
+  lockstep_period:="${period}" min_stale_timeout_s:=2.0 clock_min_interval_s:=0.005 \
   lcm_url:="udpm://239.255.76.67:${lcm_port}?ttl=0" > "${out}/sim.log" 2>&1 &
 sim_pid=$!
 roslaunch -p "${port}" robust_grasp_primitive grasp_primitive.launch lockstep:=true \
-  wrist_timeout_s:=0.5 > "${out}/node.log" 2>&1 &
+  wrist_timeout_s:=2.0 > "${out}/node.log" 2>&1 &
 node_pid=$!
 trap 'kill -INT ${node_pid} ${sim_pid} 2>/dev/null; wait 2>/dev/null' EXIT
 sleep 5

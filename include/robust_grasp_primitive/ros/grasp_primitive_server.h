@@ -50,6 +50,11 @@ struct GraspServerOptions {
   /// stamped with the tick's sim time and marked as one batch (lockstep_answer), so that
   /// grasp_sim --lockstep never waits out its time-out and applies them at a fixed step.
   bool lockstep_answer = true;
+  /// Sim time between lockstep waits, as grasp_sim --lockstep-period: with lockstep_answer, the
+  /// ticks at multiples of it get the full answer; the others send only what the controller
+  /// produced (the sim applies it at the next wait). 0.001 (every tick) is right for any sim
+  /// period, only with more messages than needed at a longer one.
+  double lockstep_period_s = 0.001;
   /// Nominal rates (Hz, sim time) of hand/joint_states and hand/tactile: a tick waits while
   /// either stream is more than stream_wait_periods of its periods behind the wrench being
   /// ticked.
