@@ -398,7 +398,8 @@ struct SimServer::Impl {
           Eigen::Vector3d(0, 0, half_world_extent.z() + kDefaultPalmClearanceM);
       world_T_palm = SimWorld::palmDownPose(above, 0.0);
     }
-    const uint64_t seed = m.seed < 0 ? options.seed : static_cast<uint64_t>(m.seed);
+    const uint64_t seed =
+        m.seed_unsigned || m.seed >= 0 ? static_cast<uint64_t>(m.seed) : options.seed;
     world->reset(*spec, world_T_object, world_T_palm, seed);
     object = spec;
     hand_answer = wrist_answer = AnswerTrack{};

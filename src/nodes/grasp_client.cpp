@@ -171,12 +171,15 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     usage(e.what());
   }
-  if (opt.seed > static_cast<uint64_t>(INT64_MAX))
-    std::fprintf(stderr, "grasp_client: warning: seed %" PRIu64
-                 " does not fit SimControl's int64 seed; the sim keeps its noise stream\n",
-                 opt.seed);
-
   ros::NodeHandle nh;
+  // Valid before anything reads the time (actionlib's client waits for a valid time).
+  const auto setWallTime = [] {
+    if (!ros::Time::isSimTime()) return;
+    ros::Time wall_stamp;
+    wall_stamp.fromNSec(ros::WallTime::now().toNSec());
+    ros::Time::setNow(wall_stamp);
+  };
+  setWallTime();
   ros::AsyncSpinner spinner(2);
   spinner.start();
   ros::Subscriber sub = nh.subscribe(rio::kWristWrenchTopic, 100, onWrench);
@@ -236,16 +239,13 @@ int main(int argc, char** argv) {
     srv.request.object_pose = rio::ToRos(setup.true_object_pose);
     srv.request.reset_palm = true;
     srv.request.palm_pose = rio::ToRos(setup.goal.start_pose);
-    srv.request.seed = static_cast<int64_t>(setup.seed);
+    srv.request.seed = static_cast<int64_t>(setup.seed);  // the bits; see seed_unsigned
+    srv.request.seed_unsigned = true;
     if (!simControl(srv, "RESET")) return 1;
   }
 
   // Sim time of the trial: from the reset (0) or from now.
-  if (ros::Time::isSimTime()) {
-    ros::Time wall_stamp;
-    wall_stamp.fromNSec(ros::WallTime::now().toNSec());
-    ros::Time::setNow(wall_stamp);
-  }
+  setWallTime();
   std::string phase;
   ac.sendGoal(
       goal, actionlib::SimpleActionClient<rgp::GraspPrimitiveAction>::SimpleDoneCallback(),

@@ -398,6 +398,7 @@ SimControl::Request ToRos(const rgp_lcm::sim_command_t& command) {
   r.reset_palm = command.reset_palm != 0;
   r.palm_pose = poseFromArrays(command.palm_position_m, command.palm_orientation_wxyz);
   r.seed = command.seed;
+  r.seed_unsigned = command.seed_unsigned != 0;
   r.steps = command.steps;
   return r;
 }
@@ -429,6 +430,7 @@ std::string FromRos(const SimControl::Request& request, rgp_lcm::sim_command_t* 
   m.reset_palm = request.reset_palm ? 1 : 0;
   poseToArrays(request.palm_pose, m.palm_position_m, m.palm_orientation_wxyz);
   m.seed = request.seed;
+  m.seed_unsigned = request.seed_unsigned ? 1 : 0;
   m.steps = request.steps;
   *command = m;
   return {};

@@ -7,7 +7,8 @@
 #   e.g. test/ros/compare_with_bench.sh box1,box2,cylinder2,cylinder4 5 1 0.001
 #
 # Environment: RGP_PORT (ROS master port, default 11741), RGP_LCM_PORT (default 7741),
-# RGP_OUT (directory for the logs, default a temporary one).
+# RGP_OUT (directory for the logs, default a temporary one; an existing bench/trials.csv in it
+# is reused).
 set -euo pipefail
 objects="${1:-box1,box2,cylinder2,cylinder4}"
 trials="${2:-5}"
@@ -18,17 +19,24 @@ lcm_port="${RGP_LCM_PORT:-7741}"
 out="${RGP_OUT:-$(mktemp -d)}"
 mkdir -p "${out}"
 export ROS_MASTER_URI="http://localhost:${port}"
-rosrun robust_grasp_primitive grasp_bench --object "${objects}" --condition optimal --controller robust --trials "${trials}" \
-  --seed "${seed}" --out "${out}/bench" > "${out}/bench.log" 2>&1
+# RGP_OUT holding bench/trials.csv already (same arguments): the in-process run is reused.
+if [[ ! -f "${out}/bench/trials.csv" ]]; then
+  rosrun robust_grasp_primitive grasp_bench --object "${objects}" --condition optimal \
+    --controller robust --trials "${trials}" --seed "${seed}" --out "${out}/bench" \
+    > "${out}/bench.log" 2>&1
+fi
 
-roslaunch -p "${port}" robust_grasp_primitive sim.launch rate:=max lockstep:=true \
+roscore -p "${port}" > "${out}/roscore.log" 2>&1 &
+core_pid=$!
+sleep 5
+roslaunch robust_grasp_primitive sim.launch rate:=max lockstep:=true \
   lockstep_period:="${period}" min_stale_timeout_s:=2.0 clock_min_interval_s:=0.005 \
   lcm_url:="udpm://239.255.76.67:${lcm_port}?ttl=0" > "${out}/sim.log" 2>&1 &
 sim_pid=$!
-roslaunch -p "${port}" robust_grasp_primitive grasp_primitive.launch lockstep:=true \
+roslaunch robust_grasp_primitive grasp_primitive.launch lockstep:=true \
   wrist_timeout_s:=2.0 > "${out}/node.log" 2>&1 &
 node_pid=$!
-trap 'kill -INT ${node_pid} ${sim_pid} 2>/dev/null; wait 2>/dev/null' EXIT
+trap 'kill -INT ${node_pid} ${sim_pid} 2>/dev/null; sleep 3; kill -INT ${core_pid} 2>/dev/null; wait 2>/dev/null' EXIT
 sleep 5
 
 printf '%-10s %-5s %-22s %-12s %-12s %-9s %-9s %s\n' object trial seed bench stack \

@@ -167,6 +167,7 @@ void makeSample(rgp_lcm::sim_command_t* m) {
   m->reset_palm = 1;
   m->seed = -1;
   m->steps = 250;
+  m->seed_unsigned = 1;
 }
 
 template <class T>
@@ -271,6 +272,7 @@ void expectSame(const rgp_lcm::sim_command_t& a, const rgp_lcm::sim_command_t& b
   EXPECT_ARRAY(palm_orientation_wxyz, 4);
   EXPECT_FIELD(seed);
   EXPECT_FIELD(steps);
+  EXPECT_FIELD(seed_unsigned);
 }
 
 #undef EXPECT_FIELD

@@ -343,6 +343,7 @@ TEST(RosConversionsCommands, SimControlRoundTrip) {
   q.palm_pose.position.z = 0.5;
   q.palm_pose.orientation.x = 1.0;
   q.seed = 42;
+  q.seed_unsigned = true;
   q.steps = 0;
   rgp_lcm::sim_command_t m;
   ASSERT_EQ(rio::FromRos(q, &m), "");
@@ -357,6 +358,7 @@ TEST(RosConversionsCommands, SimControlRoundTrip) {
   EXPECT_EQ(r.reset_palm, q.reset_palm);
   EXPECT_EQ(r.palm_pose, q.palm_pose);
   EXPECT_EQ(r.seed, q.seed);
+  EXPECT_EQ(r.seed_unsigned, q.seed_unsigned);
   EXPECT_EQ(r.steps, q.steps);
   // And it encodes as a valid SIM_COMMAND.
   rgp_lcm::sim_command_t decoded;
