@@ -140,6 +140,7 @@ install(TARGETS ${PROJECT_NAME}_bench grasp_bench
 # never the reverse.
 add_library(${PROJECT_NAME}_ros
   src/ros/conversions.cpp
+  src/ros/goal_validation.cpp
   src/ros/stream_monitor.cpp
   src/ros/lcm_bridge.cpp)
 add_dependencies(${PROJECT_NAME}_ros ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_generate_messages_cpp)
@@ -226,6 +227,8 @@ if(CATKIN_ENABLE_TESTING)
     RGP_URDF_PATH="${CMAKE_CURRENT_SOURCE_DIR}/urdf/hand.urdf")
   catkin_add_gtest(test_stream_monitor test/unit/test_stream_monitor.cpp)
   target_link_libraries(test_stream_monitor ${PROJECT_NAME}_ros ${GTEST_MAIN_LIBRARIES})
+  catkin_add_gtest(test_goal_validation test/unit/test_goal_validation.cpp)
+  target_link_libraries(test_goal_validation ${PROJECT_NAME}_ros ${GTEST_MAIN_LIBRARIES})
 
   find_package(rostest REQUIRED)
   add_executable(bridge_fault_test test/ros/bridge_fault_test.cpp)

@@ -15,6 +15,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include "robust_grasp_primitive/ros/conversions.h"
+#include "robust_grasp_primitive/ros/goal_validation.h"
 #include "robust_grasp_primitive/ros/lcm_bridge.h"
 
 #include "grasp_primitive_params.def.h"
@@ -29,7 +30,6 @@ using SteadyClock = std::chrono::steady_clock;
 
 // Feedback and result are small; queue sizes follow the bridge's command queues.
 constexpr int kSensorSubscriberQueueSize = 100;  // 0.1 s of the 1 kHz wrench
-constexpr double kUnitQuaternionTolerance = 1e-3;
 constexpr double kTimeJumpS = 1e-6;
 /// 100 ms of the 1 kHz wrench: beyond it the ticks go on without the late stream, and the
 /// controller judges it (SENSOR_FAULT); a stream that stopped is also caught by the wall-time
@@ -42,10 +42,6 @@ std::string num(double v) {
   std::ostringstream s;
   s << v;
   return s.str();
-}
-
-std::string stripSlash(const std::string& frame) {
-  return !frame.empty() && frame[0] == '/' ? frame.substr(1) : frame;
 }
 
 // ---- parameters ----
@@ -184,45 +180,6 @@ std::string DescribeGraspServerConfig(const GraspServerConfig& c) {
 #undef RGP_DESC_RI
 #undef RGP_DESC_N
   return o.str();
-}
-
-std::string ValidateGoalFields(const GraspPrimitiveGoal& g, double robust_limit_n,
-                               double naive_limit_n) {
-  const geometry_msgs::Point& p = g.start_pose.pose.position;
-  const geometry_msgs::Quaternion& q = g.start_pose.pose.orientation;
-  if (!finite(p.x) || !finite(p.y) || !finite(p.z))
-    return "start_pose.pose.position: not finite (NaN or inf)";
-  if (!finite(q.x) || !finite(q.y) || !finite(q.z) || !finite(q.w))
-    return "start_pose.pose.orientation: not finite (NaN or inf)";
-  const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
-  if (std::abs(norm - 1.0) > kUnitQuaternionTolerance)
-    return "start_pose.pose.orientation: not a unit quaternion (norm " + num(norm) + ")";
-  if (g.preshape != GraspPrimitiveGoal::CYLINDRICAL && g.preshape != GraspPrimitiveGoal::SPHERICAL)
-    return "preshape: unknown value " + std::to_string(g.preshape) +
-           " (CYLINDRICAL = 0, SPHERICAL = 1)";
-  if (g.controller != GraspPrimitiveGoal::ROBUST && g.controller != GraspPrimitiveGoal::NAIVE)
-    return "controller: unknown value " + std::to_string(g.controller) +
-           " (ROBUST = 0, NAIVE = 1)";
-  const double limit = g.controller == GraspPrimitiveGoal::NAIVE ? naive_limit_n : robust_limit_n;
-  if (!finite(g.max_finger_force)) return "max_finger_force: not finite (NaN or inf)";
-  if (g.max_finger_force <= 0.0)
-    return "max_finger_force: must be > 0 N (got " + num(g.max_finger_force) + ")";
-  if (g.max_finger_force > limit)
-    return "max_finger_force: " + num(g.max_finger_force) + " N exceeds the hand's limit of " +
-           num(limit) + " N";
-  if (!finite(g.approach_distance)) return "approach_distance: not finite (NaN or inf)";
-  if (!finite(g.pregrasp_aperture)) return "pregrasp_aperture: not finite (NaN or inf)";
-  if (!finite(g.timeout)) return "timeout: not finite (NaN or inf)";
-  if (g.timeout < 0.0) return "timeout: must be >= 0 s (0 = default), got " + num(g.timeout);
-  if (g.controller == GraspPrimitiveGoal::NAIVE) {
-    if (g.approach_distance <= 0.0)
-      return "approach_distance: the NAIVE controller needs one > 0 m (got " +
-             num(g.approach_distance) + ")";
-    if (g.pregrasp_aperture <= 0.0)
-      return "pregrasp_aperture: the NAIVE controller needs one > 0 m (got " +
-             num(g.pregrasp_aperture) + ")";
-  }
-  return "";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -511,9 +468,9 @@ struct GraspPrimitiveServer::Impl {
   }
 
   std::string resolveStartPose(const geometry_msgs::PoseStamped& ps, Pose* world_T_palm) {
-    const std::string frame = stripSlash(ps.header.frame_id);
+    const std::string frame = StripLeadingSlash(ps.header.frame_id);
     const Pose frame_T_palm = FromRos(ps.pose);
-    if (frame.empty() || frame == cfg.server.world_frame) {
+    if (IsWorldFrame(ps.header.frame_id, cfg.server.world_frame)) {
       *world_T_palm = frame_T_palm;
       return "";
     }
@@ -553,16 +510,7 @@ struct GraspPrimitiveServer::Impl {
       return;
     }
 
-    GraspGoal goal;
-    goal.start_pose = start;
-    goal.max_finger_force_n = g->max_finger_force;
-    goal.preshape = g->preshape == GraspPrimitiveGoal::SPHERICAL ? Preshape::kSpherical
-                                                                 : Preshape::kCylindrical;
-    goal.controller =
-        g->controller == GraspPrimitiveGoal::NAIVE ? ControllerType::kNaive : ControllerType::kRobust;
-    goal.approach_distance_m = g->approach_distance;
-    goal.pregrasp_aperture_m = g->pregrasp_aperture;
-    goal.timeout_s = g->timeout;
+    const GraspGoal goal = ToCoreGoal(*g, start);
 
     if (goal.controller == ControllerType::kRobust) {
       auto robust = std::make_unique<RobustController>(cfg.robust);

@@ -26,6 +26,7 @@
 #include "robust_grasp_primitive/core/grasp_controller.h"
 #include "robust_grasp_primitive/core/naive_controller.h"
 #include "robust_grasp_primitive/core/robust_controller.h"
+#include "robust_grasp_primitive/ros/goal_validation.h"
 
 namespace robust_grasp_primitive {
 namespace ros_io {
@@ -66,11 +67,6 @@ struct GraspServerConfig {
 GraspServerConfig LoadGraspServerConfig(const ros::NodeHandle& private_nh);
 /// The values in force, as YAML (the layout of config/grasp_primitive.yaml).
 std::string DescribeGraspServerConfig(const GraspServerConfig& config);
-
-/// What is wrong with `goal` (empty when acceptable), before any frame transform. `limit_n` is
-/// the chosen controller's fingertip force limit.
-std::string ValidateGoalFields(const GraspPrimitiveGoal& goal, double robust_limit_n,
-                               double naive_limit_n);
 
 class GraspPrimitiveServer {
  public:
