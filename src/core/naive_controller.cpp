@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -97,6 +98,10 @@ std::string NaiveController::validateGoal(const GraspGoal& goal) const {
   if (!std::isfinite(f) || f <= 0.0 || f > config_.hand_max_fingertip_force_n)
     return "max_finger_force_n: must be in (0, " + fmt(config_.hand_max_fingertip_force_n) +
            "] N, got " + fmt(f);
+  if (!(geometry_.proximalTorqueForFingertipForce(f) >= std::numeric_limits<double>::min()))
+    // A subnormal force (found by fuzz_goal) gives a torque limit of 0 = hardware maximum.
+    return "max_finger_force_n: " + fmt(f) + " N is too small (its torque limit rounds to 0, " +
+           "which the hand reads as its maximum)";
   const double d = goal.approach_distance_m;
   if (!std::isfinite(d) || d <= 0.0 || d > config_.max_approach_distance_m)
     return "approach_distance_m: must be in (0, " + fmt(config_.max_approach_distance_m) +

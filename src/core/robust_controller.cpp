@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace robust_grasp_primitive {
@@ -191,6 +192,12 @@ std::string RobustController::start(const GraspGoal& goal, double time_s) {
     else if (goal.max_finger_force_n > cfg_.hand_max_fingertip_force_n)
       err = "max_finger_force: " + num(goal.max_finger_force_n) + " N exceeds the hand's " +
             num(cfg_.hand_max_fingertip_force_n) + " N";
+    else if (!(cfg_.geometry.proximalTorqueForFingertipForce(goal.max_finger_force_n) >=
+               std::numeric_limits<double>::min()))
+      // A subnormal force (found by fuzz_goal: 4.9e-324 N) gives a torque limit of 0, and 0
+      // tells the hand "hardware maximum".
+      err = "max_finger_force: " + num(goal.max_finger_force_n) + " N is too small (its torque " +
+            "limit rounds to 0, which the hand reads as its maximum)";
     else if (!std::isfinite(goal.timeout_s) || goal.timeout_s < 0.0)
       err = "timeout: must be >= 0 s (got " + num(goal.timeout_s) + ")";
     else if (goal.preshape != Preshape::kCylindrical && goal.preshape != Preshape::kSpherical)

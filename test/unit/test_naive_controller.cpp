@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -166,6 +167,10 @@ TEST(NaiveGoal, InvalidGoalsAreRefusedNamingTheField) {
       {"negative timeout", [](GraspGoal& g) { g.timeout_s = -1.0; }, "timeout_s"},
       {"spherical preshape", [](GraspGoal& g) { g.preshape = rgp::Preshape::kSpherical; },
        "preshape"},
+      // fuzz_goal finding: a subnormal force made the torque limit 0 (= hardware maximum).
+      {"subnormal force",
+       [](GraspGoal& g) { g.max_finger_force_n = std::numeric_limits<double>::denorm_min(); },
+       "max_finger_force_n"},
   };
   for (const Case& c : cases) {
     NaiveController ctl;

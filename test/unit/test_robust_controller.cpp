@@ -915,6 +915,10 @@ TEST(RobustGoal, InvalidGoalsAreRefusedNamingTheField) {
       {"NaN timeout", [](GraspGoal& g) { g.timeout_s = std::nan(""); }, "timeout"},
       {"naive type", [](GraspGoal& g) { g.controller = rgp::ControllerType::kNaive; },
        "controller"},
+      // fuzz_goal finding: a subnormal force made the torque limit 0 (= hardware maximum).
+      {"subnormal force",
+       [](GraspGoal& g) { g.max_finger_force_n = std::numeric_limits<double>::denorm_min(); },
+       "max_finger_force"},
   };
   for (const Case& c : cases) {
     RobustController ctl;
