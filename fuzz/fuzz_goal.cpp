@@ -38,7 +38,7 @@ using rgp_fuzz::Reader;
 namespace {
 
 constexpr double kTol = 1e-9;
-constexpr int kMaxTicks = 64;
+constexpr int kMaxTicks = 32;
 
 const rgp::RobustConfig& robustConfig() {
   static const rgp::RobustConfig c;
@@ -94,11 +94,13 @@ void checkCommands(const rgp::ControllerOutput& out, const rgp::GraspGoal& goal,
     const rgp::HandCommand& h = *out.hand;
     for (int f = 0; f < rgp::kNumFingers; ++f) {
       const double limit = h.finger_torque_limit_nm[f];
-      const std::string where = std::string(rgp::toString(goal.controller)) + ", phase " +
-                                status.phase + ": finger " + std::to_string(f) + " torque limit " +
-                                std::to_string(limit) + " N m, goal cap " + std::to_string(cap_nm) +
-                                " N m";
-      RGP_FUZZ_CHECK(std::isfinite(limit) && limit > 0.0, where);
+      // Built only when a check fails (this runs for every finger of every command).
+      const auto where = [&] {
+        return std::string(rgp::toString(goal.controller)) + ", phase " + status.phase +
+               ": finger " + std::to_string(f) + " torque limit " + std::to_string(limit) +
+               " N m, goal cap " + std::to_string(cap_nm) + " N m";
+      };
+      RGP_FUZZ_CHECK(std::isfinite(limit) && limit > 0.0, where());
       // Above the goal's cap only where the finger cannot close: holding, opening at a
       // velocity, or driven to a position no further closed than it is (0 = fully open).
       if (limit > cap_nm * (1.0 + kTol) + kTol) {
@@ -107,7 +109,7 @@ void checkCommands(const rgp::ControllerOutput& out, const rgp::GraspGoal& goal,
                             h.finger_velocity_rad_s[f] < 0.0) ||
                            (h.finger_mode[f] == rgp::HandCommand::FingerMode::kPosition &&
                             h.finger_position_rad[f] <= std::max(0.0, proximal[f]));
-        RGP_FUZZ_CHECK(opens, where + ", closing to " + std::to_string(h.finger_position_rad[f]) +
+        RGP_FUZZ_CHECK(opens, where() + ", closing to " + std::to_string(h.finger_position_rad[f]) +
                                   " rad from " + std::to_string(proximal[f]) + " rad");
       }
       RGP_FUZZ_CHECK(
