@@ -229,6 +229,11 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_stream_monitor ${PROJECT_NAME}_ros ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_goal_validation test/unit/test_goal_validation.cpp)
   target_link_libraries(test_goal_validation ${PROJECT_NAME}_ros ${GTEST_MAIN_LIBRARIES})
+  # The fuzz_goal target (fuzz/, normally built with clang + libFuzzer) replaying its seeds and
+  # its findings (fuzz/regressions) as a plain gtest.
+  catkin_add_gtest(test_fuzz_replay test/unit/test_fuzz_replay.cpp fuzz/fuzz_goal.cpp)
+  target_link_libraries(test_fuzz_replay ${PROJECT_NAME}_ros ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_fuzz_replay PRIVATE RGP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
   find_package(rostest REQUIRED)
   add_executable(bridge_fault_test test/ros/bridge_fault_test.cpp)

@@ -406,7 +406,11 @@ void RobustController::updateFingerViews() {
             sum += p;
             moment += p * (along0 + (r + 0.5) * tactile_.cell_pitch_m);
           }
-        if (sum > 0.0) v.lever_m = std::clamp(moment / sum, 0.005, g.distal_length_m);
+        // An infinite cell makes moment / sum NaN, and a NaN lever would lift the force cap
+        // (std::min passes NaN over): keep the default lever then (found by fuzz_goal).
+        const double lever = moment / sum;
+        if (sum > 0.0 && std::isfinite(lever))
+          v.lever_m = std::clamp(lever, 0.005, g.distal_length_m);
       }
     }
     const double strain = strain_tared_ ? s.strain_torque_nm - strain_tare_[f] : 0.0;
