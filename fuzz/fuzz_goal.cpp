@@ -114,7 +114,8 @@ void checkCommands(const rgp::ControllerOutput& out, const rgp::GraspGoal& goal,
       }
       RGP_FUZZ_CHECK(
           std::isfinite(h.finger_position_rad[f]) && std::isfinite(h.finger_velocity_rad_s[f]),
-          "non-finite finger target");
+          where() + ": non-finite finger target " + std::to_string(h.finger_position_rad[f]) +
+              " rad, " + std::to_string(h.finger_velocity_rad_s[f]) + " rad/s");
       const int mode = static_cast<int>(h.finger_mode[f]);
       RGP_FUZZ_CHECK(mode >= 0 && mode <= 2, "unknown finger mode");
     }

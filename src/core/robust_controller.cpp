@@ -929,7 +929,9 @@ void RobustController::tickRegrasp(double t) {
           most_closed = std::max(most_closed, f.proximal_rad);
         const double step = regrasp_reason_ == RegraspReason::kZAlign ? 2.0 * cfg_.open_step_rad
                                                                       : cfg_.open_step_rad;
-        target = std::max(0.0, most_closed - step);
+        // Within the joint range: an infinite reading (found by fuzz_goal) must not become an
+        // infinite target.
+        target = std::clamp(most_closed - step, 0.0, cfg_.geometry.proximal_max_rad);
       }
       commandFingers(target, cfg_.hand_max_torque_nm, 0.0, HandCommand::SpreadMode::kPosition,
                      preshape_spread_rad_);
