@@ -69,10 +69,6 @@ bool setNaive(NaiveConfig* c, const std::string& f, const std::string& v, const 
 #undef RGP_SET_B
 }
 
-const char* const kServerKeys[] = {"world_frame",  "palm_frame",      "wrist_ft_frame",
-                                   "feedback_rate_hz", "wrist_timeout_s", "lockstep_answer",
-                                   "hand_rate_hz", "tactile_rate_hz"};
-
 void loadSection(const YAML::Node& map, const std::string& section, ControllerConfigs* c) {
   if (!map.IsMap()) throw std::invalid_argument(section + ": must be a map of config fields");
   for (const auto& kv : map) {
@@ -103,9 +99,9 @@ std::string loadControllerConfigYaml(const std::string& yaml_text, ControllerCon
         loadSection(kv.second, key, &c);
         continue;
       }
-      bool server = false;
-      for (const char* s : kServerKeys) server = server || key == s;
-      if (!server) return key + ": unknown key (expected robust, naive or a node parameter)";
+      // The node's own scalar parameters (frames, rates, timeouts) are the node's to check.
+      if (!kv.second.IsScalar())
+        return key + ": unknown key (expected robust, naive or a node parameter)";
     }
   } catch (const std::invalid_argument& e) {
     return e.what();

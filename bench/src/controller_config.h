@@ -17,7 +17,7 @@ struct ControllerConfigs {
 };
 
 /// Reads a YAML document with optional `robust:` and `naive:` maps of config fields (the
-/// node's parameter file; its server-only top-level keys are accepted and ignored). Fields
+/// node's parameter file: its own top-level scalar parameters are left to the node). Fields
 /// not named keep their value in *out. Returns "" or one line naming the key and the problem;
 /// *out is untouched on error.
 std::string loadControllerConfigYaml(const std::string& yaml_text, ControllerConfigs* out);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace robust_grasp_primitive {
@@ -194,6 +195,12 @@ std::string RobustController::start(const GraspGoal& goal, double time_s) {
     else if (goal.max_finger_force_n > cfg_.hand_max_fingertip_force_n)
       err = "max_finger_force: " + num(goal.max_finger_force_n) + " N exceeds the hand's " +
             num(cfg_.hand_max_fingertip_force_n) + " N";
+    else if (!(cfg_.geometry.proximalTorqueForFingertipForce(goal.max_finger_force_n) >=
+               std::numeric_limits<double>::min()))
+      // A subnormal force (found by fuzz_goal: 4.9e-324 N) gives a torque limit of 0, and 0
+      // tells the hand "hardware maximum".
+      err = "max_finger_force: " + num(goal.max_finger_force_n) + " N is too small (its torque " +
+            "limit rounds to 0, which the hand reads as its maximum)";
     else if (!std::isfinite(goal.timeout_s) || goal.timeout_s < 0.0)
       err = "timeout: must be >= 0 s (got " + num(goal.timeout_s) + ")";
     else if (goal.preshape != Preshape::kCylindrical && goal.preshape != Preshape::kSpherical)
@@ -408,7 +415,11 @@ void RobustController::updateFingerViews() {
             sum += p;
             moment += p * (along0 + (r + 0.5) * tactile_.cell_pitch_m);
           }
-        if (sum > 0.0) v.lever_m = std::clamp(moment / sum, 0.005, g.distal_length_m);
+        // An infinite cell makes moment / sum NaN, and a NaN lever would lift the force cap
+        // (std::min passes NaN over): keep the default lever then (found by fuzz_goal).
+        const double lever = moment / sum;
+        if (sum > 0.0 && std::isfinite(lever))
+          v.lever_m = std::clamp(lever, 0.005, g.distal_length_m);
       }
     }
     const double strain = strain_tared_ ? s.strain_torque_nm - strain_tare_[f] : 0.0;
@@ -934,7 +945,9 @@ void RobustController::tickRegrasp(double t) {
           most_closed = std::max(most_closed, f.proximal_rad);
         const double step = regrasp_reason_ == RegraspReason::kZAlign ? 2.0 * cfg_.open_step_rad
                                                                       : cfg_.open_step_rad;
-        target = std::max(0.0, most_closed - step);
+        // Within the joint range: an infinite reading (found by fuzz_goal) must not become an
+        // infinite target.
+        target = std::clamp(most_closed - step, 0.0, cfg_.geometry.proximal_max_rad);
       }
       commandFingers(target, cfg_.hand_max_torque_nm, 0.0, HandCommand::SpreadMode::kPosition,
                      preshape_spread_rad_);
