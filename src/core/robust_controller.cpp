@@ -320,12 +320,15 @@ void RobustController::moveTo(const Pose& target, double t, double speed) {
 // Sensors
 
 void RobustController::updateSensors(const SensorInputs& in, double t) {
-  if (in.wrist) {
+  // A sample counts as news only when its stamp is newer than the last one taken: a hung
+  // driver that keeps repeating its last sample (old stamp), a duplicate or an out-of-order
+  // sample neither refreshes the stream's staleness clock nor overwrites newer data.
+  if (in.wrist && (!have_wrist_ || in.wrist->time_s > wrist_.time_s)) {
     wrist_ = *in.wrist;
     have_wrist_ = true;
     last_wrist_s_ = t;
   }
-  if (in.hand) {
+  if (in.hand && (!have_hand_ || in.hand->time_s > hand_.time_s)) {
     hand_ = *in.hand;
     have_hand_ = true;
     last_hand_s_ = t;
@@ -334,8 +337,8 @@ void RobustController::updateSensors(const SensorInputs& in, double t) {
       strain_tared_ = true;
     }
   }
-  in_new_tactile_ = in.tactile.has_value();
-  if (in.tactile) {
+  in_new_tactile_ = in.tactile && (!have_tactile_ || in.tactile->time_s > tactile_.time_s);
+  if (in_new_tactile_) {
     tactile_ = *in.tactile;
     have_tactile_ = true;
     last_tactile_s_ = t;

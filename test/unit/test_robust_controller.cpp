@@ -408,7 +408,8 @@ class Harness {
   }
 
   ControllerOutput step() {
-    const SensorInputs in = robot.sense(tick_);
+    SensorInputs in = robot.sense(tick_);
+    if (in_filter) in_filter(in);
     const double t = now();
     last = ctrl.step(in, t);
     if (last.wrist) last_wrist_target = last.wrist->target;
@@ -460,6 +461,8 @@ class Harness {
   std::vector<PhaseEvent> phases;
   std::vector<HandEvent> hands;
   std::vector<std::function<void(Harness&)>> per_tick;
+  /// Changes what the controller receives (a faulty driver between robot and controller).
+  std::function<void(SensorInputs&)> in_filter;
 
  private:
   void recordPhases(const ControllerOutput& out) {
@@ -884,6 +887,54 @@ TEST(RobustSensorFaults, StaleStreamStopsTheHandWithinThreePeriods) {
     const ControllerOutput after = h.step();
     EXPECT_FALSE(after.hand.has_value()) << what;
     EXPECT_FALSE(after.wrist.has_value()) << what;
+  }
+}
+
+// A hung driver keeps sending its last sample with that sample's old stamp, at the stream's
+// rate: it must count as stale like a silent stream, not as fresh data.
+TEST(RobustSensorFaults, FrozenStreamRepeatingOldStampsStopsTheHandWithinThreePeriods) {
+  struct Case {
+    Stream stream;
+    const char* name;
+    double period_s;
+  };
+  const Case cases[] = {{kWristStream, "WRIST_FT", 0.001},
+                        {kHandStream, "HAND_STATE", 0.005},
+                        {kTactileStream, "TACTILE", 0.020}};
+  for (const Case& c : cases) {
+    const std::string what = std::string(c.name) + " frozen in CLOSE";
+    Harness h(happyScenario());
+    ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "") << what;
+    ASSERT_TRUE(h.runUntilPhase(Phase::kClose)) << what;
+    ASSERT_FALSE(h.ctrl.status().done()) << what << ": " << h.ctrl.status().message;
+    const double freeze_t = h.now();
+    SensorInputs frozen;
+    double last_fresh_s = -1.0;
+    h.in_filter = [&](SensorInputs& in) {
+      auto freeze = [&](auto& sample, auto& kept) {
+        if (!sample) return;
+        if (!kept) {
+          kept = sample;  // the last sample before the hang, repeated from now on
+          last_fresh_s = h.now();
+        }
+        sample = kept;
+      };
+      if (c.stream == kWristStream) freeze(in.wrist, frozen.wrist);
+      if (c.stream == kHandStream) freeze(in.hand, frozen.hand);
+      if (c.stream == kTactileStream) freeze(in.tactile, frozen.tactile);
+    };
+    ASSERT_TRUE(h.runToEnd(1.0)) << what;
+    const auto& st = h.ctrl.status();
+    EXPECT_EQ(st.outcome, Outcome::kSensorFault) << what << ": " << st.message;
+    EXPECT_TRUE(contains(st.message, c.name)) << what << ": " << st.message;
+    const double fault_t = h.phases.back().t;
+    // The frozen sample itself was taken once (fresh); its repeats never were.
+    ASSERT_GE(last_fresh_s, freeze_t) << what;
+    EXPECT_GT(fault_t - last_fresh_s, 3 * c.period_s) << what;
+    EXPECT_LE(fault_t - last_fresh_s, 3 * c.period_s + kDt + 1e-9) << what;
+    ASSERT_TRUE(h.last.hand.has_value()) << what;
+    EXPECT_TRUE(allHold(h.last.hand.value())) << what;
+    EXPECT_TRUE(legalHistory(h.ctrl)) << what;
   }
 }
 
