@@ -85,7 +85,8 @@ add_library(${PROJECT_NAME}_sim
   sim/src/hand_model.cpp
   sim/src/sensor_models.cpp
   sim/src/sim_world.cpp
-  sim/src/trial.cpp)
+  sim/src/trial.cpp
+  sim/src/faults.cpp)
 target_include_directories(${PROJECT_NAME}_sim SYSTEM PUBLIC ${ODE_INCLUDE_DIRS})
 target_compile_options(${PROJECT_NAME}_sim PUBLIC ${ODE_CFLAGS_OTHER})
 target_link_libraries(${PROJECT_NAME}_sim PUBLIC ${PROJECT_NAME}_core ${ODE_LDFLAGS}
@@ -103,7 +104,8 @@ target_link_libraries(${PROJECT_NAME}_lcm PUBLIC ${PROJECT_NAME}_core ${LCM_LDFL
 # The simulator's LCM front end (options, rate control, lockstep): sim + lcm, still no ROS.
 add_library(${PROJECT_NAME}_sim_server
   sim/src/sim_options.cpp
-  sim/src/sim_server.cpp)
+  sim/src/sim_server.cpp
+  sim/src/fault_publishing.cpp)
 target_link_libraries(${PROJECT_NAME}_sim_server PUBLIC ${PROJECT_NAME}_sim ${PROJECT_NAME}_lcm)
 
 add_executable(grasp_sim sim/src/grasp_sim_main.cpp)
@@ -218,6 +220,9 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_trial ${PROJECT_NAME}_bench ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_grasp_integration test/unit/test_grasp_integration.cpp)
   target_link_libraries(test_grasp_integration ${PROJECT_NAME}_bench ${GTEST_MAIN_LIBRARIES})
+  catkin_add_gtest(test_faults test/unit/test_faults.cpp)
+  target_link_libraries(test_faults ${PROJECT_NAME}_bench ${PROJECT_NAME}_sim_server
+    ${GTEST_MAIN_LIBRARIES})
 
   # ros layer: conversions and stream monitoring (gtest, no master), then the bridge (rostest).
   catkin_add_gtest(test_ros_conversions test/unit/test_ros_conversions.cpp)

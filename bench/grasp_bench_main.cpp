@@ -70,6 +70,9 @@ const char* const kUsage =
     "  --no-plots                   do not call scripts/plot_results.py\n"
     "  --trace                      print every controller phase change (use with --jobs 1)\n"
     "  --transport inprocess        the default and, for now, the only transport\n"
+    "  --faults SPEC                sensor faults between the sim and the controller, seeded\n"
+    "                               per trial (docs/fault_injection.md), e.g.\n"
+    "                               drop=0.1@*;freeze=hand_state@2.0;saturate=f1@1.5\n"
     "  --help                       this text\n"
     "Z rotation conditions are skipped for cylinders (not applicable, as in the paper).\n";
 
@@ -120,6 +123,9 @@ long long parseInt(const std::string& s, const std::string& option, long long mi
   return v;
 }
 
+/// --faults: set while parsing, before any worker is forked (sim/faults.h).
+rgs::FaultSpec g_faults;
+
 Options parseArgs(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
@@ -134,6 +140,8 @@ Options parseArgs(int argc, char** argv) {
     }
     if (arg == "--help" || arg == "-h") {
       std::fputs(kUsage, stdout);
+      std::printf("--faults SPEC (sim/faults.h, docs/fault_injection.md):\n%s",
+                  rgs::faultSpecHelp("  ").c_str());
       std::exit(0);
     }
     auto next = [&]() -> std::string {
@@ -182,6 +190,10 @@ Options parseArgs(int argc, char** argv) {
       if (o.out_dir.empty()) usageError("--out: empty directory name");
     } else if (arg == "--objects") {
       o.objects_file = next();
+    } else if (arg == "--faults") {
+      const std::string err = rgs::parseFaultSpec(next(), &g_faults);
+      if (!err.empty()) usageError("--faults: " + err);
+      std::printf("faults: %s\n", g_faults.describe().c_str());
     } else if (arg == "--transport") {
       // DESIGN.md's --transport ros (the same trials through the action server) needs a
       // deterministic full stack first; until then it is refused, not silently in-process.
@@ -212,6 +224,7 @@ rgb::TrialResult runJob(const Job& job, uint64_t bench_seed, bool trace) {
       rgb::trialSeed(bench_seed, job.object->name, job.condition->name, job.controller, job.trial);
   rgb::RunnerConfig config;
   if (trace) config.trace = stderr;
+  config.faults = g_faults;
   try {
     const rgs::TrialSetup setup = rgs::makeTrial(*job.object, *job.condition, job.controller, seed,
                                                  config.sim_params.hand.geometry);

@@ -143,15 +143,24 @@ TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const Runner
     }
     bool timed_out = false;
     std::string traced_phase;
+    // Without faults every step is one round with the step's own samples, as before.
+    sim::FaultInjector faults(config.faults, config.sim_params.sensors, setup.seed);
     while (!controller->status().done()) {
       const sim::StepOutput s = world.step();
       const double t = world.timeS();
       observe(t);
-      SensorInputs in;
-      in.wrist = s.wrist;
-      in.hand = s.hand;
-      in.tactile = s.tactile;
-      apply(controller->step(in, t));
+      if (config.faults.empty()) {
+        SensorInputs in;
+        in.wrist = s.wrist;
+        in.hand = s.hand;
+        in.tactile = s.tactile;
+        apply(controller->step(in, t));
+      } else {
+        for (const SensorInputs& in : faults.process(s, t).controllerRounds()) {
+          apply(controller->step(in, t));
+          if (controller->status().done()) break;
+        }
+      }
       if (config.trace && controller->status().phase != traced_phase) {
         traced_phase = controller->status().phase;
         std::fprintf(config.trace, "  t=%8.3f %-15s object z %.4f  %s\n", t, traced_phase.c_str(),

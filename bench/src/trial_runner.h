@@ -9,6 +9,7 @@
 #include <string>
 
 #include "robust_grasp_primitive/core/grasp_controller.h"
+#include "robust_grasp_primitive/sim/faults.h"
 #include "robust_grasp_primitive/sim/sim_params.h"
 #include "robust_grasp_primitive/sim/trial.h"
 
@@ -18,6 +19,9 @@ namespace bench {
 /// How a trial is run and judged.
 struct RunnerConfig {
   sim::SimParams sim_params;  ///< default: the documented parameters, sensors on
+  /// Faults between the sim's sensor outputs and the controller's inputs (grasp_bench
+  /// --faults; sim/faults.h); seeded from the trial's seed. Default: none.
+  sim::FaultSpec faults;
   /// After the controller reports done, keep simulating this long with its last commands
   /// (paper, Sec. III: "lifted and does not fall for 10 seconds").
   double hold_s = 10.0;

@@ -102,6 +102,9 @@ int main(int argc, char** argv) {
         options.object.c_str(), rateName(options).c_str(), options.lockstep ? "on" : "off",
         static_cast<unsigned long long>(options.seed), options.lcm_url.c_str(),
         options.noise ? "on" : "off", static_cast<unsigned long long>(params.hash()));
+    if (!options.faults.empty()) {
+      std::printf("grasp_sim: faults %s\n", options.faults.describe().c_str());
+    }
     std::fflush(stdout);
 
     if (options.verbose) {
@@ -125,6 +128,7 @@ int main(int argc, char** argv) {
         s.sim_time_s, s.wall_time_s, rtf, countsLine(s).c_str(),
         static_cast<long long>(s.malformed_commands), static_cast<long long>(s.rejected_commands),
         static_cast<long long>(s.lockstep_timeouts));
+    if (!s.faults.empty()) std::printf("grasp_sim: faults: %s\n", s.faults.c_str());
     std::fflush(stdout);
     return 0;
   } catch (const std::exception& e) {

@@ -98,7 +98,7 @@ std::string parseSimOptions(const std::vector<std::string>& args, SimOptions* ou
 
     const bool takes_value = name == "--object" || name == "--objects" || name == "--lcm-url" ||
                              name == "--rate" || name == "--lockstep-timeout" || name == "--seed" ||
-                             name == "--duration";
+                             name == "--duration" || name == "--faults";
     if (!takes_value) return "unknown option '" + name + "' (see --help)";
     if (!has_inline_value) {
       // "--object --lockstep" is a forgotten value, not an object called "--lockstep".
@@ -155,6 +155,9 @@ std::string parseSimOptions(const std::vector<std::string>& args, SimOptions* ou
                "'";
       }
       o.duration_s = d;
+    } else if (name == "--faults") {
+      const std::string err = parseFaultSpec(value, &o.faults);
+      if (!err.empty()) return "--faults: " + err;
     }
   }
   *out = o;
@@ -201,7 +204,10 @@ std::string simUsage() {
     << ")\n"
        "  --no-noise               turn sensor noise, bias and quantisation off (default on)\n"
        "  --verbose                print a status line per simulated second\n"
-       "  --help, -h               print this text and exit\n"
+       "  --faults SPEC            inject sensor faults into the published streams (default\n"
+       "                           none); seeded by --seed:\n"
+    << faultSpecHelp("                           ")
+    << "  --help, -h               print this text and exit\n"
        "  Arguments __NAME:=VALUE (roslaunch's __name:=, __log:=) are ignored.\n"
        "\n"
        "Published LCM channels (rates in simulated time):\n"

@@ -21,6 +21,7 @@
 #include "robust_grasp_primitive/lcm/channels.h"
 #include "robust_grasp_primitive/lcm/codec.h"
 #include "robust_grasp_primitive/lcm/conversions.h"
+#include "robust_grasp_primitive/sim/fault_publishing.h"
 
 namespace robust_grasp_primitive {
 namespace sim {
@@ -188,6 +189,8 @@ struct SimServer::Impl {
   /// Incremented by every RESET, so that waits and pacing notice that time jumped.
   uint64_t reset_epoch = 0;
   int hand_states_since_lockstep = 0;
+  /// --faults: applied to what each step publishes (null = none). See fault_publishing.h.
+  std::unique_ptr<FaultInjector> faults;
 
   Impl(const SimOptions& opts, const SimParams& params, lcm::LCM* shared) : options(opts) {
     catalog = ObjectCatalog::builtin();
@@ -205,6 +208,9 @@ struct SimServer::Impl {
     p.sensors.noise = options.noise;
     world = std::make_unique<SimWorld>(p, options.seed);
     world->resetDefault(*object, options.seed);
+    if (!options.faults.empty()) {
+      faults = std::make_unique<FaultInjector>(options.faults, p.sensors, options.seed);
+    }
 
     if (shared) {
       lcm = shared;
@@ -370,6 +376,7 @@ struct SimServer::Impl {
     }
     const uint64_t seed = m.seed < 0 ? options.seed : static_cast<uint64_t>(m.seed);
     world->reset(*spec, world_T_object, world_T_palm, seed);
+    if (faults) faults->reset(seed);
     object = spec;
     latest_command_utime = std::numeric_limits<int64_t>::min();
     hand_states_since_lockstep = 0;
@@ -430,7 +437,10 @@ struct SimServer::Impl {
   void stepOnce() {
     const StepOutput out = world->step();
     ++stats.steps;
-    const int64_t hand_utime = publishStepOutput(*lcm, *world, out, status(), &stats);
+    // Under --faults a dropped or held-back HAND_STATE gives -1: no lockstep wait for it.
+    const int64_t hand_utime =
+        faults ? publishFaultedStepOutput(*lcm, *world, out, status(), &stats, faults.get())
+               : publishStepOutput(*lcm, *world, out, status(), &stats);
     if (options.lockstep && hand_utime >= 0) {
       const double hand_period_s = 1.0 / world->params().sensors.hand_rate_hz;
       const int every =
@@ -525,6 +535,7 @@ struct SimServer::Impl {
     drain();
     stats.sim_time_s = static_cast<double>(stats.steps) * step_s;
     stats.wall_time_s = secondsSince(run_start);
+    if (faults) stats.faults = faults->stats().describe();
     return stats;
   }
 };

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "robust_grasp_primitive/sim/faults.h"
+
 namespace robust_grasp_primitive {
 namespace sim {
 
@@ -23,6 +25,7 @@ struct SimOptions {
   double duration_s = 0.0;    ///< simulated seconds, then exit; 0 = until killed
   bool noise = true;          ///< --no-noise turns sensor noise, bias and quantisation off
   bool verbose = false;       ///< --verbose prints a line per simulated second
+  FaultSpec faults;           ///< --faults SPEC (sim/faults.h); empty = none
   bool help = false;
 };
 

@@ -36,6 +36,7 @@ struct SimServerStats {
   int64_t lockstep_timeouts = 0;
   double sim_time_s = 0.0;   ///< simulated seconds run (steps x step; all resets together)
   double wall_time_s = 0.0;  ///< steady_clock seconds spent in run()
+  std::string faults;       ///< --faults: what the injector did (FaultStats::describe)
 };
 
 class SimServer {
