@@ -64,6 +64,9 @@ robust:
   wrist_stale_s: 0.003
   hand_stale_s: 0.015
   tactile_stale_s: 0.06
+  wrist_silent_s: 0.008
+  hand_silent_s: 0.04
+  tactile_silent_s: 0.16
   max_y_corrections: 12
   max_z_corrections: 3
   max_parallel_retries: 3

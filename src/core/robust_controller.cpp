@@ -86,6 +86,9 @@ std::string RobustConfig::validate() const {
       {"wrist_stale_s", wrist_stale_s, 1e-4, 10.0},
       {"hand_stale_s", hand_stale_s, 1e-4, 10.0},
       {"tactile_stale_s", tactile_stale_s, 1e-4, 10.0},
+      {"wrist_silent_s", wrist_silent_s, 1e-4, 10.0},
+      {"hand_silent_s", hand_silent_s, 1e-4, 10.0},
+      {"tactile_silent_s", tactile_silent_s, 1e-4, 10.0},
   };
   for (const Check& c : checks) {
     if (!std::isfinite(c.value) || c.value < c.lo || c.value > c.hi)
@@ -229,6 +232,7 @@ std::string RobustController::start(const GraspGoal& goal, double time_s) {
   hand_cmd_.finger_torque_limit_nm.fill(goalTorqueCap());
   last_wrist_s_ = last_hand_s_ = last_tactile_s_ = time_s;
   have_wrist_ = have_hand_ = have_tactile_ = false;
+  wrist_repeats_ = hand_repeats_ = tactile_repeats_ = 0;
   enter(Phase::kPreshape, time_s);
   return "";
 }
@@ -323,12 +327,22 @@ void RobustController::updateSensors(const SensorInputs& in, double t) {
   // A sample counts as news only when its stamp is newer than the last one taken: a hung
   // driver that keeps repeating its last sample (old stamp), a duplicate or an out-of-order
   // sample neither refreshes the stream's staleness clock nor overwrites newer data.
-  if (in.wrist && (!have_wrist_ || in.wrist->time_s > wrist_.time_s)) {
+  const bool new_wrist = in.wrist && (!have_wrist_ || in.wrist->time_s > wrist_.time_s);
+  const bool new_hand = in.hand && (!have_hand_ || in.hand->time_s > hand_.time_s);
+  in_new_tactile_ = in.tactile && (!have_tactile_ || in.tactile->time_s > tactile_.time_s);
+  // The same stamp again: a duplicate once, a hung driver when it goes on.
+  auto repeats = [](bool fresh, int count, const auto& sample, double last_stamp) {
+    return fresh ? 0 : count + (sample && sample->time_s == last_stamp ? 1 : 0);
+  };
+  wrist_repeats_ = repeats(new_wrist, wrist_repeats_, in.wrist, wrist_.time_s);
+  hand_repeats_ = repeats(new_hand, hand_repeats_, in.hand, hand_.time_s);
+  tactile_repeats_ = repeats(in_new_tactile_, tactile_repeats_, in.tactile, tactile_.time_s);
+  if (new_wrist) {
     wrist_ = *in.wrist;
     have_wrist_ = true;
     last_wrist_s_ = t;
   }
-  if (in.hand && (!have_hand_ || in.hand->time_s > hand_.time_s)) {
+  if (new_hand) {
     hand_ = *in.hand;
     have_hand_ = true;
     last_hand_s_ = t;
@@ -337,7 +351,6 @@ void RobustController::updateSensors(const SensorInputs& in, double t) {
       strain_tared_ = true;
     }
   }
-  in_new_tactile_ = in.tactile && (!have_tactile_ || in.tactile->time_s > tactile_.time_s);
   if (in_new_tactile_) {
     tactile_ = *in.tactile;
     have_tactile_ = true;
@@ -355,18 +368,25 @@ bool RobustController::checkSensorHealth(double t) {
   struct Stream {
     const char* name;
     double last;
-    double limit;
+    int repeats;  ///< >= 2: the last stamp keeps arriving: a hung driver, not lost messages
+    double stale;
+    double silent;
   };
-  const Stream streams[] = {{"WRIST_FT", last_wrist_s_, cfg_.wrist_stale_s},
-                            {"HAND_STATE", last_hand_s_, cfg_.hand_stale_s},
-                            {"TACTILE", last_tactile_s_, cfg_.tactile_stale_s}};
+  const Stream streams[] = {
+      {"WRIST_FT", last_wrist_s_, wrist_repeats_, cfg_.wrist_stale_s, cfg_.wrist_silent_s},
+      {"HAND_STATE", last_hand_s_, hand_repeats_, cfg_.hand_stale_s, cfg_.hand_silent_s},
+      {"TACTILE", last_tactile_s_, tactile_repeats_, cfg_.tactile_stale_s,
+       cfg_.tactile_silent_s}};
   for (const Stream& s : streams) {
-    if (t - s.last > s.limit + 1e-9) {
+    const bool hung = s.repeats >= 2;
+    const double limit = hung ? s.stale : std::max(s.stale, s.silent);
+    if (t - s.last > limit + 1e-9) {
       commandHold();
       motion_ = PalmMotion::hold(commanded_, t);
       finish(Outcome::kSensorFault,
-             std::string(s.name) + " stale: no sample for " + num(t - s.last) + " s (limit " +
-                 num(s.limit) + " s); hand stopped",
+             std::string(s.name) + " stale: no " + (hung ? "new " : "") + "sample for " +
+                 num(t - s.last) + " s (" + (hung ? "old stamp repeating; " : "") +
+                 "limit " + num(limit) + " s); hand stopped",
              t);
       return false;
     }

@@ -56,6 +56,9 @@
   X(wrist_stale_s) \
   X(hand_stale_s) \
   X(tactile_stale_s) \
+  X(wrist_silent_s) \
+  X(hand_silent_s) \
+  X(tactile_silent_s) \
 
 #define RGP_ROBUST_INT_PARAMS(X) \
   X(max_y_corrections) \

@@ -419,8 +419,10 @@ TEST(FaultTrial, StreamFrozenMidGraspEndsSensorFaultWithinThreePeriods) {
       EXPECT_NE(r.message.find("hand stopped"), std::string::npos) << spec << ": " << r.message;
       const double latency = r.sim_time_s - freeze_t;
       EXPECT_GT(latency, 0.0) << spec;
-      // The controller checks at its 1 ms tick: at most one tick past 3 periods.
-      EXPECT_LE(latency, 3 * c.period_s + kStep + 1e-9) << spec << ": " << r.message;
+      // The controller checks at its 1 ms tick: at most one tick past 3 periods for a
+      // stream repeating old stamps; a silent one (:stop) after 8 (RobustConfig *_silent_s).
+      const double periods = mode[0] == '\0' ? 3.0 : 8.0;
+      EXPECT_LE(latency, periods * c.period_s + kStep + 1e-9) << spec << ": " << r.message;
     }
   }
 }

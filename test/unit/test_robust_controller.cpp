@@ -846,7 +846,9 @@ TEST(RobustReflexes, AdductionSwitchesToSphericalPreshape) {
 // ---------------------------------------------------------------------------------------------
 // 5. Sensor faults
 
-TEST(RobustSensorFaults, StaleStreamStopsTheHandWithinThreePeriods) {
+// A stream that goes silent (nothing arrives) is stale after its *_silent_s, 8 periods: a
+// silence of 3 periods is common under random message loss.
+TEST(RobustSensorFaults, SilentStreamStopsTheHandAfterEightPeriods) {
   struct Case {
     Stream stream;
     const char* name;
@@ -877,8 +879,8 @@ TEST(RobustSensorFaults, StaleStreamStopsTheHandWithinThreePeriods) {
     EXPECT_TRUE(contains(st.message, c.name)) << what << ": " << st.message;
     const double fault_t = h.phases.back().t;
     const double silent = fault_t - h.robot.lastSampleS(c.stream);
-    EXPECT_GT(silent, 3 * c.period_s) << what;
-    EXPECT_LE(silent, 3 * c.period_s + kDt + 1e-9) << what;
+    EXPECT_GT(silent, 8 * c.period_s - 1e-9) << what;
+    EXPECT_LE(silent, 8 * c.period_s + kDt + 1e-9) << what;
     // The tick that declared the fault commanded the fingers to hold.
     ASSERT_TRUE(h.last.hand.has_value()) << what;
     EXPECT_TRUE(allHold(h.last.hand.value())) << what;

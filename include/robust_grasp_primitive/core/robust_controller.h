@@ -119,6 +119,15 @@ struct RobustConfig {
   double wrist_stale_s = 0.003;   ///< 3 periods of the 1 kHz wrist stream
   double hand_stale_s = 0.015;    ///< 3 periods of the 200 Hz hand stream
   double tactile_stale_s = 0.06;  ///< 3 periods of the 50 Hz tactile stream
+  /// The *_stale_s limits apply to a stream that keeps arriving but whose stamps stopped
+  /// advancing (a hung driver: its last sample repeated at least twice; one repeat is a
+  /// duplicate, an older stamp a reordered or late message). A stream that sends nothing at all
+  /// is stale only after these, 8 periods each: with random message loss a silence of 3
+  /// periods is common (10 % loss: 1 in 10^4 samples starts 4 lost in a row, i.e. about once
+  /// per grasp on the 1 kHz wrist stream), of 8 periods it is not (1 in 10^9).
+  double wrist_silent_s = 0.008;
+  double hand_silent_s = 0.04;
+  double tactile_silent_s = 0.16;
 
   /// Empty when valid, else "field: why".
   std::string validate() const;
@@ -232,6 +241,8 @@ class RobustController : public GraspController {
   HandStateSample hand_;
   TactileFrame tactile_;
   double last_wrist_s_ = 0.0, last_hand_s_ = 0.0, last_tactile_s_ = 0.0;
+  /// Arrivals repeating the stamp of the stream's last new sample, since that sample.
+  int wrist_repeats_ = 0, hand_repeats_ = 0, tactile_repeats_ = 0;
 
   // Wrist tare (averaged), strain tare per finger
   Wrench tare_;
