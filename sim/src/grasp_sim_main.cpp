@@ -102,6 +102,9 @@ int main(int argc, char** argv) {
         options.object.c_str(), rateName(options).c_str(), options.lockstep ? "on" : "off",
         static_cast<unsigned long long>(options.seed), options.lcm_url.c_str(),
         options.noise ? "on" : "off", static_cast<unsigned long long>(params.hash()));
+    if (!options.faults.empty()) {
+      std::printf("grasp_sim: faults %s\n", options.faults.describe().c_str());
+    }
     std::fflush(stdout);
 
     if (options.verbose) {
@@ -134,6 +137,7 @@ int main(int argc, char** argv) {
                   s.wall_time_s - s.lockstep_wait_s,
                   s.steps > 0 ? 1e6 * (s.wall_time_s - s.lockstep_wait_s) / s.steps : 0.0);
     }
+    if (!s.faults.empty()) std::printf("grasp_sim: faults: %s\n", s.faults.c_str());
     std::fflush(stdout);
     return 0;
   } catch (const std::exception& e) {

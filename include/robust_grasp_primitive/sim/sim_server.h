@@ -38,6 +38,7 @@ struct SimServerStats {
   double lockstep_wait_s = 0.0;  ///< steady_clock seconds spent in them (the round trip)
   double sim_time_s = 0.0;   ///< simulated seconds run (steps x step; all resets together)
   double wall_time_s = 0.0;  ///< steady_clock seconds spent in run()
+  std::string faults;       ///< --faults: what the injector did (FaultStats::describe)
 };
 
 class SimServer {
