@@ -974,14 +974,22 @@ void RobustController::tickRegrasp(double t) {
       }
       commandFingers(target, cfg_.hand_max_torque_nm, 0.0, HandCommand::SpreadMode::kPosition,
                      preshape_spread_rad_);
+      // Opening only: a finger already more open than the target stays where it is (driven to
+      // the common target at the hand's torque, it would close on the object above the goal's
+      // force).
+      for (int f = 0; f < kNumFingers; ++f) {
+        const double q = hand_.fingers[f].proximal_rad;
+        if (std::isfinite(q) && q < hand_cmd_.finger_position_rad[f])
+          hand_cmd_.finger_position_rad[f] = std::max(0.0, q);
+      }
       sub_ = kOpening;
       sub_start_s_ = t;
       return;
     }
     case kOpening: {
       bool open = true;
-      for (const FingerState& f : hand_.fingers)
-        open = open && f.proximal_rad <= hand_cmd_.finger_position_rad[0] + 2.0 * kDeg;
+      for (int f = 0; f < kNumFingers; ++f)
+        open = open && hand_.fingers[f].proximal_rad <= hand_cmd_.finger_position_rad[f] + 2.0 * kDeg;
       open = open && std::abs(hand_.spread_rad - preshape_spread_rad_) < 2.0 * kDeg;
       if (!open && t - sub_start_s_ < 2.0) return;
       moveTo(regrasp_target_, t, cfg_.approach_speed_m_s);
