@@ -52,7 +52,8 @@ add_custom_command(
 add_custom_target(${PROJECT_NAME}_lcmgen DEPENDS ${RGP_LCM_HEADERS})
 
 # ROS messages and services of the package (the ros layer's interface).
-add_message_files(FILES TactileArray.msg HandCommandStamped.msg WristCommandStamped.msg)
+add_message_files(FILES TactileArray.msg HandCommandStamped.msg WristCommandStamped.msg
+  HandStatus.msg)
 add_service_files(FILES SimControl.srv)
 add_action_files(FILES GraspPrimitive.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)

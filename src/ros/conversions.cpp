@@ -243,6 +243,29 @@ std::string FromRos(const sensor_msgs::JointState& msg, HandStateSample* sample)
   return {};
 }
 
+HandStatus ToRosHandStatus(const HandStateSample& sample) {
+  HandStatus m;
+  m.header.stamp = stampFromSeconds(sample.time_s);
+  for (int f = 0; f < kNumFingers; ++f) {
+    const FingerState& finger = sample.fingers[f];
+    m.stalled[f] = finger.stalled;
+    m.breakaway[f] = finger.breakaway;
+    m.strain_raw[f] = finger.strain_raw;
+  }
+  m.spread_driven = sample.spread_driven;
+  return m;
+}
+
+void MergeHandStatus(const HandStatus& status, HandStateSample* sample) {
+  for (int f = 0; f < kNumFingers; ++f) {
+    FingerState& finger = sample->fingers[f];
+    finger.stalled = status.stalled[f] != 0;
+    finger.breakaway = status.breakaway[f] != 0;
+    finger.strain_raw = status.strain_raw[f];
+  }
+  sample->spread_driven = status.spread_driven != 0;
+}
+
 TactileArray ToRos(const TactileFrame& frame, const std::string& hand_frame,
                    const std::array<std::string, kNumFingers>& pad_frames) {
   TactileArray m;

@@ -43,6 +43,15 @@ constexpr double kPendingStartTimeoutS = 10.0;
 /// assumes): the ground truth from SIM_STATE does not round-trip bit for bit.
 constexpr double kAtStartPoseM = 1e-3;
 constexpr double kAtStartPoseRad = 1e-2;
+/// hand/status (stall, breakaway, raw gauge, spread driven) is judged absent (a bridge older
+/// than this node) after this many hand/joint_states without one: 1 s at 200 Hz.
+constexpr int kJointStatesBeforeNoStatusWarning = 200;
+/// Statuses kept waiting for their joint state: 0.5 s at 200 Hz (a joint-state stream that
+/// stopped must not grow the queue).
+constexpr size_t kMaxQueuedStatuses = 100;
+/// hand/status this many hand periods behind hand/joint_states: it stopped (the bridge was
+/// replaced by an older one?); ticks no longer wait for it.
+constexpr double kStatusStoppedPeriods = 20.0;
 
 bool finite(double v) { return std::isfinite(v); }
 
@@ -266,6 +275,8 @@ struct GraspPrimitiveServer::Impl {
                               this, ros::TransportHints().tcpNoDelay());
     joints_sub = nh.subscribe(kJointStatesTopic, kSensorSubscriberQueueSize, &Impl::onJoints, this,
                               ros::TransportHints().tcpNoDelay());
+    status_sub = nh.subscribe(kHandStatusTopic, kSensorSubscriberQueueSize, &Impl::onHandStatus,
+                              this, ros::TransportHints().tcpNoDelay());
     tactile_sub = nh.subscribe(kTactileTopic, kSensorSubscriberQueueSize, &Impl::onTactile, this,
                                ros::TransportHints().tcpNoDelay());
     sensors_ok_sub = nh.subscribe(kSensorsOkTopic, 1, &Impl::onSensorsOk, this);
@@ -286,11 +297,13 @@ struct GraspPrimitiveServer::Impl {
     ROS_WARN("grasp_primitive: sim time went back to %.3f s (simulator reset)", t);
     last_wrist_cmd.reset();
     hand_queue.clear();
+    status_queue.clear();
     tactile_queue.clear();
     wrench_queue.clear();
     now_s = 0.0;
     have_hand_stamp = have_tactile_stamp = true;
-    last_hand_stamp_s = last_tactile_stamp_s = 0.0;
+    have_status_stamp = status_seen;
+    last_hand_stamp_s = last_tactile_stamp_s = last_status_stamp_s = 0.0;
     if (active) {
       finishWith(Outcome::kAborted, "simulator reset (sim time went backwards) during the goal",
                  true);
@@ -309,13 +322,36 @@ struct GraspPrimitiveServer::Impl {
   /// The wrench and joint-state topics travel on separate connections: a tick waits (a few
   /// samples at most) until the hand and tactile streams have caught up with its stamp, so that
   /// at any simulator rate the controller sees the streams as in-process, not as a race.
+  /// hand/status is a hand stream of its own (its own connection): once one has been seen, a
+  /// tick waits for it as for the joint states, so each hand sample is complete when ticked.
   bool waitingForStreams(double t) const {
     if (wrench_queue.size() >= kMaxQueuedWrenches) return false;  // a stream stopped: go on
     const double k = cfg.server.stream_wait_periods;
     const double hand_lag = k / cfg.server.hand_rate_hz - kTimeJumpS;
     const double tactile_lag = k / cfg.server.tactile_rate_hz - kTimeJumpS;
     return (have_hand_stamp && t - last_hand_stamp_s > hand_lag) ||
+           (have_status_stamp && t - last_status_stamp_s > hand_lag &&
+            last_hand_stamp_s - last_status_stamp_s <
+                kStatusStoppedPeriods / cfg.server.hand_rate_hz) ||
            (have_tactile_stamp && t - last_tactile_stamp_s > tactile_lag);
+  }
+
+  /// `h` (from a JointState) with the flags of the hand/status of the same stamp, which is
+  /// consumed; statuses older than `h` (their joint state was dropped) are discarded. Without
+  /// hand/status (an older bridge) the flags keep JointState's defaults, as before it existed.
+  HandStateSample withStatus(HandStateSample h) {
+    while (!status_queue.empty() &&
+           status_queue.front().header.stamp.toSec() < h.time_s - kTimeJumpS)
+      status_queue.pop_front();
+    if (!status_queue.empty() &&
+        std::abs(status_queue.front().header.stamp.toSec() - h.time_s) <= kTimeJumpS) {
+      MergeHandStatus(status_queue.front(), &h);
+      status_queue.pop_front();
+    } else if (status_seen) {
+      ROS_WARN_THROTTLE(1.0, "grasp_primitive: no hand/status for the joint state at %.3f s; "
+                        "that sample has no stall or breakaway flags", h.time_s);
+    }
+    return h;
   }
 
   void drain() {
@@ -341,7 +377,7 @@ struct GraspPrimitiveServer::Impl {
       in.wrist = w;
       // Each sample goes to the first tick at or after its stamp, as in-process.
       while (!hand_queue.empty() && hand_queue.front().time_s <= t + kTimeJumpS) {
-        in.hand = hand_queue.front();
+        in.hand = withStatus(hand_queue.front());
         hand_queue.pop_front();
       }
       while (!tactile_queue.empty() && tactile_queue.front().time_s <= t + kTimeJumpS) {
@@ -350,7 +386,10 @@ struct GraspPrimitiveServer::Impl {
       }
       out = controller->step(in, t);
     } else {
-      while (!hand_queue.empty() && hand_queue.front().time_s <= t + kTimeJumpS) hand_queue.pop_front();
+      while (!hand_queue.empty() && hand_queue.front().time_s <= t + kTimeJumpS) {
+        withStatus(hand_queue.front());
+        hand_queue.pop_front();
+      }
       while (!tactile_queue.empty() && tactile_queue.front().time_s <= t + kTimeJumpS)
         tactile_queue.pop_front();
     }
@@ -377,10 +416,33 @@ struct GraspPrimitiveServer::Impl {
       onTimeJump(h.time_s);
     last_hand_stamp_s = h.time_s;
     have_hand_stamp = true;
+    if (!status_seen && joint_states_without_status < kJointStatesBeforeNoStatusWarning &&
+        ++joint_states_without_status == kJointStatesBeforeNoStatusWarning) {
+      ROS_WARN("grasp_primitive: no %s after %d %s (a bridge older than this node?): the "
+               "controllers see no finger stalled, no TorqueSwitch breakaway and the spread "
+               "driven",
+               kHandStatusTopic, kJointStatesBeforeNoStatusWarning, kJointStatesTopic);
+    }
     // A stamp older than the queued ones: the sim was reset; the queued ones are from before.
     while (!hand_queue.empty() && hand_queue.back().time_s > h.time_s + kTimeJumpS)
       hand_queue.pop_back();
     hand_queue.push_back(h);
+    drain();
+  }
+
+  void onHandStatus(const HandStatus::ConstPtr& msg) {
+    const double t = msg->header.stamp.toSec();
+    if (!status_seen && joint_states_without_status >= kJointStatesBeforeNoStatusWarning)
+      ROS_INFO("grasp_primitive: %s arrived; the hand flags are used from now on",
+               kHandStatusTopic);
+    status_seen = true;
+    // A stamp older than the queued ones: the sim was reset; the queued ones are from before.
+    while (!status_queue.empty() && status_queue.back().header.stamp.toSec() > t + kTimeJumpS)
+      status_queue.pop_back();
+    if (status_queue.size() >= kMaxQueuedStatuses) status_queue.pop_front();
+    status_queue.push_back(*msg);
+    last_status_stamp_s = t;
+    have_status_stamp = true;
     drain();
   }
 
@@ -699,7 +761,7 @@ struct GraspPrimitiveServer::Impl {
   Server server;
   tf2_ros::Buffer tf_buffer;
   tf2_ros::TransformListener tf_listener;
-  ros::Subscriber wrench_sub, joints_sub, tactile_sub, sensors_ok_sub;
+  ros::Subscriber wrench_sub, joints_sub, status_sub, tactile_sub, sensors_ok_sub;
   ros::Publisher hand_pub, wrist_pub;
   ros::SteadyTimer watchdog;
 
@@ -720,6 +782,12 @@ struct GraspPrimitiveServer::Impl {
   double last_hand_stamp_s = 0.0;
   bool sensors_ok = false;
   std::deque<HandStateSample> hand_queue;
+  /// hand/status: seen at all (else absent, today's flags); waiting for their joint states.
+  bool status_seen = false;
+  int joint_states_without_status = 0;
+  bool have_status_stamp = false;
+  double last_status_stamp_s = 0.0;
+  std::deque<HandStatus> status_queue;
   std::deque<TactileFrame> tactile_queue;
 
   std::optional<WristCommandStamped> last_wrist_cmd;

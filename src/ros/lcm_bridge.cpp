@@ -162,7 +162,7 @@ struct LcmBridge::Impl {
   std::unique_ptr<lcm::LCM> lcm;
   std::vector<lcm::Subscription*> subscriptions;
 
-  ros::Publisher wrench_pub, joint_pub, tactile_pub, sensors_ok_pub, clock_pub, diagnostics_pub;
+  ros::Publisher wrench_pub, joint_pub, hand_status_pub, tactile_pub, sensors_ok_pub, clock_pub, diagnostics_pub;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster;
   ros::Subscriber hand_command_sub, wrist_command_sub;
   ros::ServiceServer sim_control_srv;
@@ -220,6 +220,7 @@ struct LcmBridge::Impl {
 
     wrench_pub = nh.advertise<geometry_msgs::WrenchStamped>(kWristWrenchTopic, kSensorQueueSize);
     joint_pub = nh.advertise<sensor_msgs::JointState>(kJointStatesTopic, kSensorQueueSize);
+    hand_status_pub = nh.advertise<HandStatus>(kHandStatusTopic, kSensorQueueSize);
     tactile_pub = nh.advertise<TactileArray>(kTactileTopic, kSensorQueueSize);
     sensors_ok_pub = nh.advertise<std_msgs::Bool>(kSensorsOkTopic, 1, /*latch=*/true);
     if (options.publish_clock) {
@@ -316,7 +317,11 @@ struct LcmBridge::Impl {
     rgp_lcm::hand_state_t m;
     if (!decodeOrCount(rbuf, kHandState, &m)) return;
     noteSimTime(m.utime);
-    joint_pub.publish(ToRos(lcm_io::fromLcm(m)));
+    // Two messages of one sample, same stamp: the flags first, so that a subscriber pairing
+    // them by stamp usually has the status when the joint state arrives.
+    const HandStateSample sample = lcm_io::fromLcm(m);
+    hand_status_pub.publish(ToRosHandStatus(sample));
+    joint_pub.publish(ToRos(sample));
   }
 
   void onTactile(const lcm::ReceiveBuffer* rbuf, const std::string&) {

@@ -44,7 +44,7 @@ echo "2/4 starting a ROS master (port ${MASTER_PORT}), lcm_bridge and rosbag rec
 roscore -p "${MASTER_PORT}" >"${OUT}/roscore.txt" 2>&1 & pids+=($!)
 for _ in $(seq 50); do rostopic list >/dev/null 2>&1 && break; sleep 0.2; done
 "${bridge}" _lcm_url:="${URL}" >"${OUT}/bridge.txt" 2>&1 & pids+=($!)
-rosbag record -O "${BAG}" /wrist/wrench /hand/joint_states /hand/tactile /clock /tf \
+rosbag record -O "${BAG}" /wrist/wrench /hand/joint_states /hand/status /hand/tactile /clock /tf \
   __name:=rgp_record >"${OUT}/rosbag.txt" 2>&1 & recorder=$!
 pids+=("${recorder}")
 sleep 3
@@ -74,6 +74,7 @@ check() {
 }
 check /wrist/wrench "$(published WRIST_FT)"
 check /hand/joint_states "$(published HAND_STATE)"
+check /hand/status "$(published HAND_STATE)"
 check /hand/tactile "$(published TACTILE)"
 # /clock: one per distinct sim time, i.e. one per WRIST_FT (1 kHz); /tf: one per SIM_STATE.
 check /clock "$(published WRIST_FT)"

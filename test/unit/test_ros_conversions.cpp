@@ -35,7 +35,11 @@ rgp::HandStateSample makeHandState() {
     fs.proximal_velocity_rad_s = 1.0 - f;
     fs.distal_velocity_rad_s = 0.3 * f;
     fs.strain_torque_nm = 0.25 * (f + 1);
+    fs.strain_raw = static_cast<int16_t>(2048 + 100 * f);
+    fs.stalled = f != rgp::kF2;
+    fs.breakaway = f == rgp::kF2;
   }
+  s.spread_driven = false;
   return s;
 }
 
@@ -172,6 +176,55 @@ TEST(RosConversionsSensors, JointStateRoundTripAndEffortIsStrainTorque) {
     EXPECT_DOUBLE_EQ(r.fingers[f].proximal_velocity_rad_s, s.fingers[f].proximal_velocity_rad_s);
     EXPECT_DOUBLE_EQ(r.fingers[f].distal_velocity_rad_s, s.fingers[f].distal_velocity_rad_s);
     EXPECT_DOUBLE_EQ(r.fingers[f].strain_torque_nm, s.fingers[f].strain_torque_nm);
+  }
+}
+
+TEST(RosConversionsSensors, HandStatusCarriesWhatJointStateCannot) {
+  const rgp::HandStateSample s = makeHandState();
+  const sensor_msgs::JointState joints = rio::ToRos(s);
+  const rgp::HandStatus status = rio::ToRosHandStatus(s);
+  EXPECT_EQ(status.header.stamp, joints.header.stamp);  // how a subscriber pairs them
+
+  // JointState alone: the flags keep their defaults (what a node sees from an older bridge).
+  rgp::HandStateSample r;
+  ASSERT_EQ(rio::FromRos(joints, &r), "");
+  EXPECT_TRUE(r.spread_driven);
+  for (int f = 0; f < rgp::kNumFingers; ++f) {
+    EXPECT_FALSE(r.fingers[f].stalled);
+    EXPECT_FALSE(r.fingers[f].breakaway);
+    EXPECT_EQ(r.fingers[f].strain_raw, 0);
+  }
+
+  rio::MergeHandStatus(status, &r);
+  EXPECT_DOUBLE_EQ(r.time_s, s.time_s);
+  EXPECT_EQ(r.spread_driven, s.spread_driven);
+  for (int f = 0; f < rgp::kNumFingers; ++f) {
+    EXPECT_EQ(r.fingers[f].stalled, s.fingers[f].stalled) << f;
+    EXPECT_EQ(r.fingers[f].breakaway, s.fingers[f].breakaway) << f;
+    EXPECT_EQ(r.fingers[f].strain_raw, s.fingers[f].strain_raw) << f;
+    // The joint-state fields are untouched by the merge.
+    EXPECT_DOUBLE_EQ(r.fingers[f].proximal_rad, s.fingers[f].proximal_rad);
+    EXPECT_DOUBLE_EQ(r.fingers[f].strain_torque_nm, s.fingers[f].strain_torque_nm);
+  }
+
+  // Every flag combination survives, from the LCM message the bridge decodes.
+  for (int bits = 0; bits < 128; ++bits) {
+    rgp::HandStateSample x = makeHandState();
+    for (int f = 0; f < rgp::kNumFingers; ++f) {
+      x.fingers[f].stalled = (bits >> f) & 1;
+      x.fingers[f].breakaway = (bits >> (3 + f)) & 1;
+    }
+    x.spread_driven = (bits >> 6) & 1;
+    const rgp::HandStateSample via_lcm = rgp::lcm_io::fromLcm(rgp::lcm_io::toLcm(x));
+    rgp::HandStateSample y;
+    ASSERT_EQ(rio::FromRos(rio::ToRos(via_lcm), &y), "");
+    rio::MergeHandStatus(rio::ToRosHandStatus(via_lcm), &y);
+    EXPECT_EQ(y.spread_driven, x.spread_driven) << bits;
+    for (int f = 0; f < rgp::kNumFingers; ++f) {
+      EXPECT_EQ(y.fingers[f].stalled, x.fingers[f].stalled) << bits;
+      EXPECT_EQ(y.fingers[f].breakaway, x.fingers[f].breakaway) << bits;
+      EXPECT_EQ(y.fingers[f].strain_raw, x.fingers[f].strain_raw) << bits;
+    }
   }
 }
 

@@ -26,6 +26,7 @@
 #include <sensor_msgs/JointState.h>
 
 #include "robust_grasp_primitive/HandCommandStamped.h"
+#include "robust_grasp_primitive/HandStatus.h"
 #include "robust_grasp_primitive/SimControl.h"
 #include "robust_grasp_primitive/TactileArray.h"
 #include "robust_grasp_primitive/WristCommandStamped.h"
@@ -81,11 +82,20 @@ WristFtSample FromRos(const geometry_msgs::WrenchStamped& msg);
 /// effort: the strain-gauge torque (N m, about the distal joint) on each finger's *distal*
 /// joint, NaN on the joints that have no torque sensor (spread and proximal joints).
 /// Not carried (there is no JointState field for them): strain_raw, breakaway, stalled,
-/// spread_driven.
+/// spread_driven; ToRosHandStatus() carries those.
 sensor_msgs::JointState ToRos(const HandStateSample& sample);
 /// Reads the joints by name (any order, extra joints ignored). velocity and effort may be
-/// empty (then 0). Fields JointState does not carry are left at their defaults.
+/// empty (then 0). Fields JointState does not carry are left at their defaults (not stalled,
+/// no breakaway, spread driven, strain_raw 0); MergeHandStatus() fills them in.
 std::string FromRos(const sensor_msgs::JointState& msg, HandStateSample* sample);
+
+/// What JointState does not carry of the same sample (hand/status): stalled, breakaway and
+/// strain_raw per finger, spread_driven; header.stamp = the JointState's stamp.
+HandStatus ToRosHandStatus(const HandStateSample& sample);
+/// Sets `sample`'s stalled, breakaway, strain_raw and spread_driven from `status`; every other
+/// field (time included) stays as FromRos(JointState) set it. Pairing a status with the joint
+/// state of the same stamp is the caller's job.
+void MergeHandStatus(const HandStatus& status, HandStateSample* sample);
 
 /// Tactile frame; header.frame_id = `hand_frame`, pad_frame_ids = `pad_frames` (F1, F2, F3).
 TactileArray ToRos(const TactileFrame& frame, const std::string& hand_frame,

@@ -14,7 +14,9 @@
 //
 // Names (relative to the node handle; remappable):
 //   action     grasp_primitive (robust_grasp_primitive/GraspPrimitive)
-//   subscribes wrist/wrench, hand/joint_states, hand/tactile, hand/sensors_ok (latched)
+//   subscribes wrist/wrench, hand/joint_states, hand/status (merged into the joint state of
+//              the same stamp; absent: the flags JointState lacks keep their defaults, with
+//              one warning), hand/tactile, hand/sensors_ok (latched)
 //   publishes  hand/command (HandCommandStamped), wrist/command (WristCommandStamped)
 //   tf2        ~world_frame <- goal frame, ~world_frame <- ~palm_frame
 #pragma once

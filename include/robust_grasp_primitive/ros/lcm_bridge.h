@@ -9,8 +9,10 @@
 //
 // Names (relative to the node handle passed in, so remappable and namespaceable):
 //   publishes  wrist/wrench (geometry_msgs/WrenchStamped), hand/joint_states
-//              (sensor_msgs/JointState), hand/tactile (TactileArray), hand/sensors_ok
-//              (std_msgs/Bool, latched), /clock (rosgraph_msgs/Clock), /diagnostics, /tf
+//              (sensor_msgs/JointState), hand/status (HandStatus, same stamp as the joint
+//              state of the same HAND_STATE sample), hand/tactile (TactileArray),
+//              hand/sensors_ok (std_msgs/Bool, latched), /clock (rosgraph_msgs/Clock),
+//              /diagnostics, /tf
 //   subscribes hand/command (HandCommandStamped), wrist/command (WristCommandStamped)
 //   service    sim/control (SimControl)
 #pragma once
@@ -28,6 +30,8 @@ namespace ros_io {
 
 constexpr const char* kWristWrenchTopic = "wrist/wrench";
 constexpr const char* kJointStatesTopic = "hand/joint_states";
+/// Stall, breakaway, raw gauge and spread-driven flags of each HAND_STATE sample.
+constexpr const char* kHandStatusTopic = "hand/status";
 constexpr const char* kTactileTopic = "hand/tactile";
 constexpr const char* kSensorsOkTopic = "hand/sensors_ok";
 constexpr const char* kHandCommandTopic = "hand/command";
