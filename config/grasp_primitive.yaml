@@ -1,6 +1,8 @@
 # Defaults of grasp_primitive_node's ~ parameters (launch/grasp_primitive.launch loads this file).
 # robust/*: RobustConfig (core/robust_controller.h), naive/*: NaiveConfig (core/naive_controller.h);
 # SI units as the names say (_m, _s, _rad, _n, _nm; angles in rad: 0.0349066 = 2 deg).
+# Values are the structs' defaults bit for bit (angles with full precision, not rounded), so that
+# the node runs the controller grasp_bench runs (test_controller_config checks it).
 # Unknown keys and bad values stop the node at start-up with the parameter named.
 world_frame: world
 palm_frame: palm
@@ -26,8 +28,8 @@ robust:
   contact_settle_s: 0.04
   contact_persist_s: 0.004
   y_aligned_lever_m: 0.012
-  y_step_rad: 0.034906585
-  y_back_step_rad: 0.0174532925
+  y_step_rad: 0.03490658503988659
+  y_back_step_rad: 0.017453292519943295
   backoff_m: 0.005
   close_speed_rad_s: 0.8
   close_torque_nm: 0.3
@@ -40,16 +42,16 @@ robust:
   stopped_velocity_rad_s: 0.05
   stopped_time_s: 0.12
   restart_period_s: 0.15
-  finger_closed_rad: 2.2340214426
+  finger_closed_rad: 2.234021442552742
   contact_tactile_n: 0.25
   contact_strain_nm: 0.05
-  open_step_rad: 0.2617993878
-  inward_pad_rad: 1.0471975512
-  enclosing_pad_rad: 1.5707963268
+  open_step_rad: 0.2617993877991494
+  inward_pad_rad: 1.0471975511965976
+  enclosing_pad_rad: 1.5707963267948966
   inward_max_push_n: 4.0
   carried_push_s: 0.25
   settle_push_margin_n: 1.0
-  z_aligned_rad: 0.0436332313
+  z_aligned_rad: 0.04363323129985824
   parallel_backoff_m: 0.005
   parallel_width_tolerance_m: 0.003
   centre_tolerance_m: 0.008
@@ -59,8 +61,8 @@ robust:
   min_lifted_weight_n: 0.3
   evaluate_time_s: 0.4
   evaluate_probe_m: 0.005
-  adduction_rad: 0.0872664626
-  spherical_spread_rad: 1.0471975512
+  adduction_rad: 0.08726646259971647
+  spherical_spread_rad: 1.0471975511965976
   object_lost_down_m: 0.02
   finger_missed_lateral_m: 0.05
   default_timeout_s: 120.0
@@ -85,12 +87,12 @@ naive:
   retreat_distance_m: 0.02
   retreat_speed_m_s: 0.05
   preshape_finger_speed_rad_s: 0.0
-  preshape_tolerance_rad: 0.0261799388
+  preshape_tolerance_rad: 0.02617993877991494
   preshape_min_time_s: 0.3
   preshape_timeout_s: 5.0
   settle_time_s: 0.15
   tare_time_s: 0.1
-  close_target_rad: 2.4434609528
+  close_target_rad: 2.443460952792061
   stop_velocity_rad_s: 0.05
   stop_time_s: 0.1
   close_min_time_s: 0.2

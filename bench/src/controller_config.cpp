@@ -71,7 +71,8 @@ bool setNaive(NaiveConfig* c, const std::string& f, const std::string& v, const 
 
 const char* const kServerKeys[] = {"world_frame",  "palm_frame",      "wrist_ft_frame",
                                    "feedback_rate_hz", "wrist_timeout_s", "lockstep_answer",
-                                   "hand_rate_hz", "tactile_rate_hz"};
+                                   "hand_rate_hz", "tactile_rate_hz", "stream_wait_periods",
+                                   "lockstep_period_s"};
 
 void loadSection(const YAML::Node& map, const std::string& section, ControllerConfigs* c) {
   if (!map.IsMap()) throw std::invalid_argument(section + ": must be a map of config fields");

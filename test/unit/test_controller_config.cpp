@@ -28,15 +28,10 @@ TEST(ControllerConfig, TheNodesDefaultFileGivesTheStructDefaults) {
   rgb::ControllerConfigs c;
   ASSERT_EQ(rgb::loadControllerConfigFile(RGP_DEFAULT_CONFIG, &c), "");
   EXPECT_EQ(rgb::validateControllerConfigs(c), "");
-  // The file rounds angles to 10 digits: compare with a tolerance, field by field through
-  // describeNonDefault's list would be too strict; spot-check the ones the bench relies on.
-  const rgb::ControllerConfigs d;
-  EXPECT_NEAR(c.robust.y_step_rad, d.robust.y_step_rad, 1e-9);
-  EXPECT_NEAR(c.robust.inward_pad_rad, d.robust.inward_pad_rad, 1e-9);
-  EXPECT_NEAR(c.robust.enclosing_pad_rad, d.robust.enclosing_pad_rad, 1e-9);
-  EXPECT_EQ(c.robust.align_about_x, d.robust.align_about_x);
-  EXPECT_EQ(c.robust.max_reflexes, d.robust.max_reflexes);
-  EXPECT_DOUBLE_EQ(c.naive.lift_height_m, d.naive.lift_height_m);
+  // Bit for bit (angles written with full precision): a node on this file runs the very
+  // controller grasp_bench runs with its defaults. Rounded to 10 digits, they changed outcomes
+  // (cylinder4 optimal seed 1 trial 2: OBJECT_LOST with the defaults, NOT_LIFTED with the file).
+  EXPECT_EQ(rgb::describeNonDefault(c), "");
 }
 
 TEST(ControllerConfig, LoadsFieldsAndKeepsTheRest) {
