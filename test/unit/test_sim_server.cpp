@@ -586,7 +586,11 @@ TEST(SimServer, RealtimePacingTracksWallTime) {
   SimServer server(o, SimParams{}, &lcm);
   ServerRunner runner(server);
   const SimServerStats stats = runner.join();
-  EXPECT_NEAR(stats.wall_time_s, 0.2, 0.05);
+  // Paced at 2x: 0.4 s of sim time must not take less than 0.2 s of wall time. A loaded
+  // machine may make it slower (measured 0.27 s at load 10), so the upper bound only says the
+  // pacing did not stall; speed itself is sim_bench's to measure.
+  EXPECT_GE(stats.wall_time_s, 0.2 - 0.01);
+  EXPECT_LT(stats.wall_time_s, 0.2 + 1.0);
 }
 
 // Construction errors -------------------------------------------------------------------------
