@@ -192,7 +192,7 @@ install(TARGETS ${PROJECT_NAME}_action_server
 install(TARGETS grasp_primitive_node grasp_client grasp_markers
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)
-install(PROGRAMS test/ros/grasp_action_test.py
+install(PROGRAMS test/ros/grasp_action_test.py test/ros/preemption_storm.py
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/test/ros)
 
 # ---------------------------------------------------------------------------------------------
@@ -266,6 +266,10 @@ if(CATKIN_ENABLE_TESTING)
   # grasp_client box2 optimal in lockstep succeeds, twice with the same result.
   add_rostest(test/ros/grasp_full_stack.test
     DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node grasp_client)
+  # Preemption storm (issue 7), short form: 50 random goal / cancel / new-goal sequences. The
+  # long form by hand: rostest robust_grasp_primitive preemption_storm.test sequences:=1000
+  add_rostest(test/ros/preemption_storm.test ARGS sequences:=50
+    DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)
 
   # grasp_bench analysis: Wilson intervals, paper data, merge/shards, report, user conditions.
   catkin_add_gtest(test_bench_report test/unit/test_bench_report.cpp)
