@@ -125,6 +125,7 @@ class Goal(object):
         self.action = None          # 'cancel', 'new_goal', 'new_goal_other', 'run'
         self.stop_wall = None       # cancel / newer goal sent
         self.stop_sim = None
+        self.stop_phase = None      # last phase in the feedback when it was stopped
         self.done_wall = None
         self.done_sim = None
         self.state = None
@@ -396,6 +397,8 @@ class Storm(unittest.TestCase):
         rec.action = how
         rec.stop_wall = time.time()
         rec.stop_sim = self.sim()
+        with self.lock:
+            rec.stop_phase = rec.phases[-1] if rec.phases else "(not started)"
         rec.note(rec.stop_sim, how)
 
     def reset_scene(self):
@@ -573,6 +576,8 @@ class Storm(unittest.TestCase):
             ("sequences", self.sequences), ("goals", len(self.goals)),
             ("invalid_goals", sum(1 for g in self.goals if g.invalid)),
             ("resets", self.resets), ("actions", dict(actions)),
+            ("phase_when_stopped", dict(collections.Counter(
+                g.stop_phase for g in self.goals if g.stop_phase is not None))),
             ("terminal_states", dict(states)), ("outcomes", dict(outcomes)),
             ("hangs", len(hangs)), ("inconsistent", len(inconsistent)),
             ("lost", sum(1 for g in self.goals if g.gh is not None and
