@@ -16,8 +16,9 @@ Checked for every goal:
     on its own before that (its sim end time before the cancel's);
   - no goal is LOST.
 Checked on every hand/command: no finger driven (POSITION or VELOCITY) with a torque limit above
-the torque equivalent of the force limit of any goal that may be its source (0 = the hardware
-maximum counts as infinite). The bound the controllers promise (RobustController::
+the torque equivalent of the force limit of the goal that sent it (0 = the hardware maximum
+counts as infinite). The goal is found by the command's stamp: the node's first feedback of a
+goal carries its start time and the result's duration its end (see check_commands()). The bound the controllers promise (RobustController::
 forceCapTorque / goalTorqueCap, NaiveController torque_limit_nm_): F * lever * distal_drive_ratio
 with the lever at most distal_length_m (0.058 m), or F * proximal_length_m (0.070 m) for a finger
 not broken away; the check uses the larger of the two, F * max(0.058 * 125/93.75, 0.070).
