@@ -31,6 +31,9 @@ using SteadyClock = std::chrono::steady_clock;
 // Feedback and result are small; queue sizes follow the bridge's command queues.
 constexpr int kSensorSubscriberQueueSize = 100;  // 0.1 s of the 1 kHz wrench
 constexpr double kTimeJumpS = 1e-6;
+/// tf may be stamped this far after the goal's start tick and still belong to its scene
+/// (lockstep periods are at most a few ms; a reset sends sim time back by a whole trial).
+constexpr double kTfAheadOfTickS = 0.1;
 /// 100 ms of the 1 kHz wrench: beyond it the ticks go on without the late stream, and the
 /// controller judges it (SENSOR_FAULT); a stream that stopped is also caught by the wall-time
 /// watchdog (~wrist_timeout_s counts from the last tick).
@@ -685,7 +688,9 @@ struct GraspPrimitiveServer::Impl {
     try {
       const geometry_msgs::TransformStamped tf = tf_buffer.lookupTransform(
           cfg.server.world_frame, cfg.server.palm_frame, ros::Time(0));
-      if (tf.header.stamp.toSec() > t0 + kTimeJumpS) {
+      // In lockstep the sim's state (and so tf) runs up to one control period ahead of the
+      // node's tick: only a stamp well beyond that is from the scene before a reset.
+      if (tf.header.stamp.toSec() > t0 + kTfAheadOfTickS) {
         ROS_WARN("grasp_primitive: %s <- %s is from before the reset (%.3f s > %.3f s); "
                  "assuming the palm is at the start pose",
                  cfg.server.world_frame.c_str(), cfg.server.palm_frame.c_str(),
