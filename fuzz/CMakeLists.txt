@@ -106,7 +106,7 @@ set(RGP_GENCPP_IFLAGS
   -Iactionlib_msgs:${RGP_actionlib_msgs_MSG_DIR})
 set(RGP_ROS_HEADERS)
 # Only what the fuzzed sources include: the bridge's messages, SimControl, the action goal.
-foreach(spec msg/TactileArray.msg msg/HandCommandStamped.msg msg/WristCommandStamped.msg
+foreach(spec msg/TactileArray.msg msg/HandStatus.msg msg/HandCommandStamped.msg msg/WristCommandStamped.msg
     srv/SimControl.srv)
   get_filename_component(name ${spec} NAME_WE)
   list(APPEND RGP_ROS_HEADERS ${RGP_MSG_GEN_DIR}/${name}.h)
