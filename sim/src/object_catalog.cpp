@@ -4,6 +4,7 @@
 // YAML::Load, Node::Mark, Node::Scalar, YAML::Exception::{mark,msg}. No operator bool on nodes
 // (its form changed between the two), no as<T>() for numbers (its leniency differs too).
 #include "robust_grasp_primitive/sim/object_catalog.h"
+#include "yaml_load.h"
 
 #include <algorithm>
 #include <cctype>
@@ -355,13 +356,7 @@ void ObjectCatalog::loadYamlFile(const std::string& path) {
 }
 
 void ObjectCatalog::loadYamlString(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(source + ": line " + std::to_string(e.mark.line + 1) +
-                      ": malformed YAML: " + e.msg);
-  }
+  const YAML::Node root = loadYamlText(text, source);
 
   // Parse everything first and only then add, so that a bad entry leaves the catalogue as it
   // was (a half-loaded catalogue would run trials on a file the user believes was rejected).

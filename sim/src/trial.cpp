@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "robust_grasp_primitive/sim/sim_world.h"
+#include "yaml_load.h"
 
 namespace robust_grasp_primitive {
 namespace sim {
@@ -252,13 +253,7 @@ Eigen::Vector3d conditionVector(const std::string& source, const std::string& en
 std::vector<ErrorCondition> loadConditionsYamlString(const std::string& text,
                                                      const std::string& source,
                                                      const std::vector<ErrorCondition>& existing) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(source + ": line " + std::to_string(e.mark.line + 1) +
-                      ": malformed YAML: " + e.msg);
-  }
+  const YAML::Node root = loadYamlText(text, source);
   std::vector<ErrorCondition> out;
   try {
     if (root.IsNull()) conditionFail(source, "", "empty file; expected a mapping with key 'conditions'");
