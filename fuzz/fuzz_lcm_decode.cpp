@@ -142,7 +142,16 @@ void tactile(const uint8_t* data, std::size_t size) {
   const std::string why = ros_io::FromRos(ros, &back);
   RGP_FUZZ_CHECK(why.empty(), "FromRos(ToRos(tactile)): " + why);
   RGP_FUZZ_CHECK(back.rows == f.rows && back.cols == f.cols, "tactile round trip size");
-  // And back to LCM: the same packet size (the values go through Pa and may round).
+  // kPa -> Pa (float64) -> kPa is exact: the controller sees the sensor's value on both
+  // transports. NaN stays NaN (its payload may not).
+  for (int finger = 0; finger < rgp::kNumFingers; ++finger) {
+    for (std::size_t c = 0; c < per_finger; ++c) {
+      const float a = f.pressure_kpa[finger][c], b = back.pressure_kpa[finger][c];
+      RGP_FUZZ_CHECK(std::isnan(a) ? std::isnan(b) : std::memcmp(&a, &b, sizeof a) == 0,
+                     "tactile kPa changed through Pa");
+    }
+  }
+  // And back to LCM: the same packet size.
   const rgp_lcm::tactile_t again = lcm_io::toLcm(f);
   RGP_FUZZ_CHECK(lcm_io::encode(again).size() == size, "tactile toLcm size");
   (void)f.normalForceN(0);

@@ -4,7 +4,7 @@
 
      roslaunch robust_grasp_primitive demo.launch [object:=box2] [controller:=robust|naive]
          [condition:=optimal] [seed:=1] [lockstep:=true] [lockstep_period:=0.001] [rate:=max]
-         [rviz:=false]
+         [rviz:=false] [links_tf:=false]
 
      lockstep with rate:=max runs as fast as the round trip sim -> bridge -> node -> bridge ->
      sim allows; rate:=realtime lockstep:=false is what a real robot would see. -->
@@ -20,6 +20,9 @@
   <arg name="lockstep_period" default="0.001"/>
   <arg name="rate" default="max"/>
   <arg name="rviz" default="false"/>
+  <!-- robot_state_publisher (finger-link tf) only when something shows it: with rviz, or by hand.
+       It costs a fast lockstep run two master calls per publish (tf_prefix lookups). -->
+  <arg name="links_tf" default="$(arg rviz)"/>
   <arg name="lcm_url" default="udpm://239.255.76.67:7667?ttl=0"/>
   <!-- In lockstep the streams pause whenever a process is slow to run (the sim waits for the
        node): on a loaded host that can be a few hundred ms, which is no sensor fault. -->
@@ -28,6 +31,7 @@
 
   <include file="$(find robust_grasp_primitive)/launch/sim.launch">
     <arg name="object" value="$(arg object)"/>
+    <arg name="links_tf" value="$(arg links_tf)"/>
     <arg name="rate" value="$(arg rate)"/>
     <arg name="lockstep" value="$(arg lockstep)"/>
     <arg name="lockstep_period" value="$(arg lockstep_period)"/>

@@ -2,7 +2,7 @@
 
      roslaunch robust_grasp_primitive sim.launch [object:=box2] [rate:=realtime|max|FACTOR]
          [lockstep:=false] [lockstep_period:=0.005] [lcm_url:=udpm://239.255.76.67:7667?ttl=0]
-         [use_sim_time:=true]
+         [use_sim_time:=true] [links_tf:=true]
 
      /clock comes from the bridge (sim time), so every node started with use_sim_time true
      follows the simulator, also at rate:=max or a FACTOR. Staleness (/diagnostics,
@@ -18,6 +18,8 @@
   <arg name="stale_periods" default="3.0"/>
   <arg name="min_stale_timeout_s" default="0.0"/>
   <arg name="clock_min_interval_s" default="0.0" doc="sim s between /clock messages (0 = every change)"/>
+  <arg name="links_tf" default="true"
+       doc="robot_state_publisher: tf of the finger links, for RViz (false in fast headless runs: it asks the master for tf_prefix at every publish)"/>
 
   <param name="use_sim_time" value="$(arg use_sim_time)"/>
   <param name="robot_description" textfile="$(find robust_grasp_primitive)/urdf/hand.urdf"/>
@@ -37,7 +39,8 @@
     <param name="clock_min_interval_s" value="$(arg clock_min_interval_s)"/>
   </node>
 
-  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
+  <node if="$(arg links_tf)" pkg="robot_state_publisher" type="robot_state_publisher"
+        name="robot_state_publisher">
     <remap from="joint_states" to="hand/joint_states"/>
   </node>
 </launch>

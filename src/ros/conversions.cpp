@@ -276,12 +276,13 @@ TactileArray ToRos(const TactileFrame& frame, const std::string& hand_frame,
   m.cols = static_cast<uint16_t>(std::max(0, frame.cols));
   m.cell_pitch_m = static_cast<float>(frame.cell_pitch_m);
   const std::size_t per_finger = static_cast<std::size_t>(m.rows) * m.cols;
-  m.pressure_pa.assign(per_finger * kNumFingers, 0.0f);
+  m.pressure_pa.assign(per_finger * kNumFingers, 0.0);
   for (int f = 0; f < kNumFingers; ++f) {
     const std::vector<float>& grid = frame.pressure_kpa[f];
     const std::size_t cells = std::min(per_finger, grid.size());
     for (std::size_t c = 0; c < cells; ++c) {
-      m.pressure_pa[f * per_finger + c] = static_cast<float>(grid[c] * kPascalPerKilopascal);
+      // exact: a float times 1000 needs 34 of a double's 53 mantissa bits
+      m.pressure_pa[f * per_finger + c] = static_cast<double>(grid[c]) * kPascalPerKilopascal;
     }
   }
   return m;
@@ -306,6 +307,8 @@ std::string FromRos(const TactileArray& msg, TactileFrame* frame) {
     std::vector<float>& grid = f.pressure_kpa[finger];
     grid.resize(per_finger);
     for (std::size_t c = 0; c < per_finger; ++c) {
+      // exact for what ToRos wrote (the division undoes an exact product); another sender's
+      // value is rounded to the nearest float kPa
       grid[c] = static_cast<float>(msg.pressure_pa[finger * per_finger + c] / kPascalPerKilopascal);
     }
   }

@@ -256,6 +256,8 @@ struct GraspPrimitiveServer::Impl {
   void onTimeJump(double t) {
     ROS_WARN("grasp_primitive: sim time went back to %.3f s (simulator reset)", t);
     last_wrist_cmd.reset();
+    pending_hand_cmd.reset();
+    wrist_cmd_unsent = false;
     hand_queue.clear();
     status_queue.clear();
     tactile_queue.clear();
@@ -264,6 +266,10 @@ struct GraspPrimitiveServer::Impl {
     have_hand_stamp = have_tactile_stamp = true;
     have_status_stamp = status_seen;
     last_hand_stamp_s = last_tactile_stamp_s = last_status_stamp_s = 0.0;
+    // tf2's listener clears its buffer only when /clock jumps back, and the bridge publishes
+    // /clock at most every clock_min_interval_s: a reset in the first few ms of sim time can
+    // leave the old scene's palm stamped "now" (seedPalmPose would take it for the new one).
+    tf_buffer.clear();
     if (active) {
       finishWith(Outcome::kAborted, "simulator reset (sim time went backwards) during the goal",
                  true);
@@ -453,6 +459,9 @@ struct GraspPrimitiveServer::Impl {
   // ---- commands ----
   /// Commands outside a tick (preemption, faults): stamped with the latest tick's time.
   void publish(const ControllerOutput& out) {
+    // Sent now, so it supersedes whatever a lockstep period had collected.
+    pending_hand_cmd.reset();
+    wrist_cmd_unsent = false;
     if (out.hand) {
       HandCommandStamped m = ToRos(*out.hand);
       m.header.stamp = ros::Time(std::max(0.0, nowS()));
@@ -470,6 +479,12 @@ struct GraspPrimitiveServer::Impl {
   /// (the state they answer). With lockstep_answer, at the ticks the sim waits on, a wrist
   /// command always (the last one re-sent, idempotent for the arm, or HOLD before any); the
   /// commands of one tick are marked as one batch.
+  ///
+  /// Lockstep with a period of several ticks: the sim steps the whole period and reads its
+  /// commands only while it waits at the period's end, all at the same instant, where the last
+  /// hand and the last wrist command win. So the commands of the ticks in between are kept
+  /// (the latest of each) and sent with the answer at the period's end: the sim acts exactly as
+  /// if each had been sent, with a fifth of the messages through the bridge at 5 ms.
   void publishTick(const ControllerOutput& out, double t) {
     const ros::Time stamp(std::max(0.0, t));
     const int64_t period_us = std::max<int64_t>(1, std::llround(cfg.server.lockstep_period_s * 1e6));
@@ -479,12 +494,20 @@ struct GraspPrimitiveServer::Impl {
     if (out.hand) hand = ToRos(*out.hand);
     if (out.wrist) {
       last_wrist_cmd = ToRos(*out.wrist, cfg.server.world_frame);
+      wrist_cmd_unsent = true;
     } else if (full_answer && !last_wrist_cmd) {
       WristCommand hold;
       hold.mode = WristCommand::Mode::kHold;
       last_wrist_cmd = ToRos(hold, cfg.server.world_frame);
     }
-    const bool send_wrist = out.wrist || full_answer;
+    if (cfg.server.lockstep_answer && !full_answer) {
+      if (hand) pending_hand_cmd = std::move(hand);
+      return;  // sent with the answer at the end of the period
+    }
+    if (!hand && pending_hand_cmd) hand = std::move(pending_hand_cmd);
+    pending_hand_cmd.reset();
+    const bool send_wrist = wrist_cmd_unsent || full_answer;
+    wrist_cmd_unsent = false;
     uint8_t batch = 0;
     if (cfg.server.lockstep_answer) {
       if (send_wrist) batch |= WristCommandStamped::ANSWER_WRIST;
@@ -744,6 +767,10 @@ struct GraspPrimitiveServer::Impl {
   std::deque<TactileFrame> tactile_queue;
 
   std::optional<WristCommandStamped> last_wrist_cmd;
+  /// Lockstep, between the ticks the sim waits on: the latest hand command not yet sent, and
+  /// whether last_wrist_cmd is a new command not yet sent (publishTick).
+  std::optional<HandCommandStamped> pending_hand_cmd;
+  bool wrist_cmd_unsent = false;
   std::optional<GraspGoal> pending_goal;  ///< accepted, starts at the next tick
   int64_t goal_ticks = 0;                 ///< ticks of the running goal, for the log
   double goal_tick_wall_s = 0.0;          ///< wall time spent in them

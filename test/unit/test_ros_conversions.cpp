@@ -284,6 +284,30 @@ TEST(RosConversionsSensors, TactileFromLcmMatchesTheLcmLayout) {
   }
 }
 
+// kPa (LCM, float) -> Pa (ROS) -> kPa must give back the sensor's own value: the in-process
+// runner and the full stack feed the controller the same numbers only if it does. Every 12-bit
+// level of the sensor (sim/ tactile model: 0..250 kPa in 4096 counts) and a spread of floats.
+TEST(RosConversionsSensors, TactileKilopascalsSurviveTheRoundTripBitForBit) {
+  rgp::TactileFrame t = makeTactile();
+  std::vector<float> values;
+  for (int count = 0; count < 4096; ++count) values.push_back(count * (250.0f / 4095.0f));
+  for (float v = 1e-6f; v < 1e6f; v *= 1.37f) values.push_back(v);
+  std::size_t compared = 0;
+  for (std::size_t start = 0; start < values.size();) {
+    for (int f = 0; f < rgp::kNumFingers; ++f) {
+      for (float& cell : t.pressure_kpa[f]) cell = values[start++ % values.size()];
+    }
+    rgp::TactileFrame r;
+    ASSERT_EQ(rio::FromRos(rio::ToRos(t, "palm", {{"a", "b", "c"}}), &r), "");
+    for (int f = 0; f < rgp::kNumFingers; ++f) {
+      for (std::size_t i = 0; i < t.pressure_kpa[f].size(); ++i, ++compared) {
+        ASSERT_EQ(r.pressure_kpa[f][i], t.pressure_kpa[f][i]) << "finger " << f << " cell " << i;
+      }
+    }
+  }
+  EXPECT_GE(compared, values.size());
+}
+
 TEST(RosConversionsSensors, TactileWithWrongSizesIsRefused) {
   rgp::TactileArray m = rio::ToRos(makeTactile(), "palm", {{"a", "b", "c"}});
   rgp::TactileFrame r;
