@@ -23,6 +23,8 @@
   <!-- robot_state_publisher (finger-link tf) only when something shows it: with rviz, or by hand.
        It costs a fast lockstep run two master calls per publish (tf_prefix lookups). -->
   <arg name="links_tf" default="$(arg rviz)"/>
+  <!-- lockstep: sim s between /clock messages (every use_sim_time node wakes for each) -->
+  <arg name="clock_min_interval_s" default="0.005"/>
   <arg name="lcm_url" default="udpm://239.255.76.67:7667?ttl=0"/>
   <!-- In lockstep the streams pause whenever a process is slow to run (the sim waits for the
        node): on a loaded host that can be a few hundred ms, which is no sensor fault. -->
@@ -38,7 +40,7 @@
     <arg name="lcm_url" value="$(arg lcm_url)"/>
     <arg name="min_stale_timeout_s" value="$(arg min_stale_timeout_s)"/>
     <!-- /clock at 200 Hz of sim time: fewer wake-ups of every use_sim_time node -->
-    <arg if="$(arg lockstep)" name="clock_min_interval_s" value="0.005"/>
+    <arg if="$(arg lockstep)" name="clock_min_interval_s" value="$(arg clock_min_interval_s)"/>
   </include>
   <include file="$(find robust_grasp_primitive)/launch/grasp_primitive.launch">
     <arg name="lockstep" value="$(arg lockstep)"/>
