@@ -14,7 +14,7 @@ add_compile_options(-Wall -Wextra)
 # ROS components are for the ros layer (src/ros, src/nodes) only: core, sim and lcm never link
 # ${catkin_LIBRARIES}.
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs geometry_msgs sensor_msgs rosgraph_msgs diagnostic_msgs tf2_ros
+  roscpp std_msgs geometry_msgs sensor_msgs rosgraph_msgs diagnostic_msgs tf2_ros tf2_msgs
   message_generation actionlib actionlib_msgs visualization_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -62,7 +62,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_sim ${PROJECT_NAME}_lcm ${PROJECT_NAME}_ros
     ${PROJECT_NAME}_action_server
-  CATKIN_DEPENDS roscpp std_msgs geometry_msgs sensor_msgs rosgraph_msgs diagnostic_msgs tf2_ros
+  CATKIN_DEPENDS roscpp std_msgs geometry_msgs sensor_msgs rosgraph_msgs diagnostic_msgs tf2_ros tf2_msgs
     message_runtime actionlib actionlib_msgs visualization_msgs
   DEPENDS EIGEN3 ODE LCM)
 
@@ -130,11 +130,7 @@ add_library(${PROJECT_NAME}_bench bench/src/trial_runner.cpp bench/src/bench_rep
 target_include_directories(${PROJECT_NAME}_bench PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/bench/src>)
 target_link_libraries(${PROJECT_NAME}_bench PUBLIC ${PROJECT_NAME}_sim PRIVATE ${YAML_CPP_LIBRARIES})
-add_executable(grasp_bench bench/grasp_bench_main.cpp)
-target_link_libraries(grasp_bench ${PROJECT_NAME}_bench)
-target_compile_definitions(grasp_bench PRIVATE
-  RGP_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/scripts/plot_results.py")
-install(TARGETS ${PROJECT_NAME}_bench grasp_bench
+install(TARGETS ${PROJECT_NAME}_bench
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -179,13 +175,29 @@ target_link_libraries(${PROJECT_NAME}_action_server PUBLIC ${PROJECT_NAME}_ros $
   ${catkin_LIBRARIES})
 add_executable(grasp_primitive_node src/nodes/grasp_primitive_node.cpp)
 target_link_libraries(grasp_primitive_node ${PROJECT_NAME}_action_server)
-add_executable(grasp_client src/nodes/grasp_client.cpp)
-target_link_libraries(grasp_client ${PROJECT_NAME}_ros ${PROJECT_NAME}_sim)
-add_dependencies(grasp_client ${PROJECT_NAME}_generate_messages_cpp)
 # RViz markers (object from the ground-truth frame, tactile cells, pad forces): display only.
 add_executable(grasp_markers src/nodes/grasp_markers.cpp)
 target_link_libraries(grasp_markers ${PROJECT_NAME}_ros ${PROJECT_NAME}_sim)
 add_dependencies(grasp_markers ${PROJECT_NAME}_generate_messages_cpp)
+# grasp_bench: the in-process runner, and --transport ros (bench/src/ros_trial_runner.cpp: the
+# same trials through the running full stack, as a client drives it).
+add_library(${PROJECT_NAME}_bench_ros bench/src/ros_trial_runner.cpp)
+add_dependencies(${PROJECT_NAME}_bench_ros ${catkin_EXPORTED_TARGETS}
+  ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(${PROJECT_NAME}_bench_ros PUBLIC ${PROJECT_NAME}_bench ${PROJECT_NAME}_ros
+  ${catkin_LIBRARIES})
+# grasp_client builds its goal and RESET with the bench's functions (ros_trial_runner.h).
+add_executable(grasp_client src/nodes/grasp_client.cpp)
+target_link_libraries(grasp_client ${PROJECT_NAME}_bench_ros)
+add_executable(grasp_bench bench/grasp_bench_main.cpp)
+target_link_libraries(grasp_bench ${PROJECT_NAME}_bench_ros)
+target_compile_definitions(grasp_bench PRIVATE
+  RGP_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/scripts/plot_results.py")
+install(TARGETS ${PROJECT_NAME}_bench_ros grasp_bench
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
 install(TARGETS ${PROJECT_NAME}_action_server
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -194,6 +206,7 @@ install(TARGETS grasp_primitive_node grasp_client grasp_markers
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)
 install(PROGRAMS test/ros/grasp_action_test.py test/ros/preemption_storm.py
+  test/ros/bench_transport_ros_test.py
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/test/ros)
 
 # ---------------------------------------------------------------------------------------------
@@ -267,6 +280,9 @@ if(CATKIN_ENABLE_TESTING)
   # grasp_client box2 optimal in lockstep succeeds, twice with the same result.
   add_rostest(test/ros/grasp_full_stack.test
     DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node grasp_client)
+  # grasp_bench --transport ros: one trial in-process and through the stack, same result.
+  add_rostest(test/ros/bench_transport_ros.test
+    DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node grasp_bench)
   # Preemption storm (issue 7), short form: 50 random goal / cancel / new-goal sequences. The
   # long form by hand: rostest robust_grasp_primitive preemption_storm.test sequences:=1000
   add_rostest(test/ros/preemption_storm.test ARGS sequences:=50

@@ -30,6 +30,7 @@
   <depend>rosgraph_msgs</depend>
   <depend>diagnostic_msgs</depend>
   <depend>tf2_ros</depend>
+  <depend>tf2_msgs</depend>
   <!-- ros layer: the grasp-primitive action server -->
   <depend>actionlib</depend>
   <depend>actionlib_msgs</depend>

@@ -31,10 +31,13 @@
 #include <string>
 #include <vector>
 
+#include <ros/ros.h>
+
 #include "robust_grasp_primitive/core/hand_geometry.h"
 #include "robust_grasp_primitive/sim/object_catalog.h"
 #include "robust_grasp_primitive/sim/trial.h"
 #include "bench_report.h"
+#include "ros_trial_runner.h"
 #include "trial_runner.h"
 
 namespace rgp = robust_grasp_primitive;
@@ -85,7 +88,10 @@ const char* const kUsage =
     "                               (repeatable; applied after --controller-config)\n"
     "  --no-plots                   do not call scripts/plot_results.py\n"
     "  --trace                      print every controller phase change (use with --jobs 1)\n"
-    "  --transport inprocess        the default and, for now, the only transport\n"
+    "  --transport inprocess|ros    inprocess (default): sim + controller in this process;\n"
+    "                               ros: the same trials through a running full stack\n"
+    "                               (sim.launch lockstep:=true + grasp_primitive.launch;\n"
+    "                               docs/action_server.md), one trial at a time\n"
     "  --faults SPEC                sensor faults between the sim and the controller, seeded\n"
     "                               per trial (docs/fault_injection.md), e.g.\n"
     "                               drop=0.1@*;freeze=hand_state@2.0;saturate=f1@1.5\n"
@@ -108,6 +114,7 @@ struct Options {
   uint64_t seed = 1;
   int jobs = 1;
   bool trace = false;
+  bool transport_ros = false;  ///< --transport ros: the trials through the running full stack
   std::string out_dir;
   std::string objects_file;
   std::string controller_config_file;
@@ -163,6 +170,8 @@ Options parseArgs(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
+    // ROS remappings and special keys (__name:=, __ns:=, topic:=other) go to ros::init.
+    if (arg.find(":=") != std::string::npos) continue;
     std::string value;
     bool has_value = false;
     const auto eq = arg.find('=');
@@ -228,13 +237,12 @@ Options parseArgs(int argc, char** argv) {
       if (!err.empty()) usageError("--faults: " + err);
       std::printf("faults: %s\n", g_faults.describe().c_str());
     } else if (arg == "--transport") {
-      // DESIGN.md's --transport ros (the same trials through the action server) needs a
-      // deterministic full stack first; until then it is refused, not silently in-process.
       const std::string transport = next();
       if (transport == "ros")
-        usageError("--transport ros: not available yet (the full stack is not deterministic in "
-                   "lockstep; see docs/action_server.md); use --transport inprocess");
-      if (transport != "inprocess")
+        o.transport_ros = true;
+      else if (transport == "inprocess")
+        o.transport_ros = false;
+      else
         usageError("--transport: expected inprocess or ros, got '" + transport + "'");
     } else if (arg == "--monte-carlo") {
       o.monte_carlo = static_cast<int>(parseInt(next(), arg, 1, 1000000));
@@ -541,9 +549,77 @@ int mergeMain(int argc, char** argv) {
 
 }  // namespace
 
+/// --transport ros: each job through the running stack, in job order (rosout stays quiet:
+/// the trial lines and the summary are this program's output).
+bool runOverRos(int argc, char** argv, const std::vector<Job>& jobs, const Options& opt,
+                std::vector<Row>& rows) {
+  // No sim time here: goals are stamped in wall time (ros_trial_runner.h), so /clock is
+  // remapped away as grasp_client does.
+  std::vector<char*> ros_argv(argv, argv + argc);
+  static char kNoClock[] = "/clock:=/grasp_bench_ignores_clock";
+  ros_argv.push_back(kNoClock);
+  int ros_argc = static_cast<int>(ros_argv.size());
+  ros::init(ros_argc, ros_argv.data(), "grasp_bench",
+            ros::init_options::AnonymousName | ros::init_options::NoSigintHandler);
+  if (!ros::master::check()) {
+    std::fprintf(stderr, "grasp_bench: --transport ros: no ROS master at %s\n",
+                 ros::master::getURI().c_str());
+    return false;
+  }
+  rgb::RosRunnerConfig config;
+  config.trace = opt.trace;
+  rgb::RosTrialRunner runner(config);
+  const std::string err = runner.connect();
+  if (!err.empty()) {
+    std::fprintf(stderr, "grasp_bench: --transport ros: %s\n", err.c_str());
+    return false;
+  }
+  const rgs::SimParams sim_params;
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    const Job& job = jobs[i];
+    const uint64_t seed =
+        rgb::trialSeed(opt.seed, job.object->name, job.condition->name, job.controller, job.trial);
+    rgb::TrialResult r;
+    try {
+      const rgs::TrialSetup setup = rgs::makeTrial(*job.object, *job.condition, job.controller,
+                                                   seed, sim_params.hand.geometry);
+      r = runner.run(setup, job.trial);
+    } catch (const std::exception& e) {
+      r.object = job.object->name;
+      r.condition = job.condition->name;
+      r.controller = job.controller;
+      r.trial = job.trial;
+      r.seed = seed;
+      r.outcome = rgp::Outcome::kAborted;
+      r.message = std::string("setup: ") + e.what();
+    }
+    rows[i] = decodeCsv(rgb::csvRow(r), r.message);
+    printTrialLine(job, rows[i]);
+    if (!ros::ok()) return false;
+  }
+  return true;
+}
+
 int main(int argc, char** argv) {
   if (argc >= 2 && std::string(argv[1]) == "merge") return mergeMain(argc, argv);
   Options opt = parseArgs(argc, argv);
+  if (opt.transport_ros) {
+    // The full stack's controllers and sensors are the running nodes': nothing of these can
+    // reach them from here.
+    if (opt.jobs > 1)
+      usageError("--transport ros runs one trial at a time on one stack (--jobs 1); to spread "
+                 "a bench, start one stack per shard (own ROS master and LCM URL) and use "
+                 "--shard K/N, then grasp_bench merge");
+    if (!g_faults.empty())
+      usageError("--transport ros: --faults acts in-process; give the faults to the simulator "
+                 "(sim.launch sim_args:=\"--faults SPEC\")");
+    if (!opt.controller_config_file.empty() || !opt.settings.empty())
+      usageError("--transport ros: the controllers' thresholds are grasp_primitive_node's "
+                 "parameters (config/grasp_primitive.yaml), not --controller-config/--set");
+    if (!opt.objects_file.empty())
+      usageError("--transport ros: user objects must be loaded by the simulator too; not "
+                 "supported yet, use --transport inprocess");
+  }
 
   rgs::ObjectCatalog catalog = rgs::ObjectCatalog::builtin();
   if (!opt.objects_file.empty()) {
@@ -699,7 +775,9 @@ int main(int argc, char** argv) {
   g_progress_total = jobs.size();
   std::vector<Row> rows(jobs.size());
   const int workers = std::min<int>(opt.jobs, static_cast<int>(std::max<size_t>(jobs.size(), 1)));
-  if (workers <= 1) {
+  if (opt.transport_ros) {
+    if (!runOverRos(argc, argv, jobs, opt, rows)) return 1;
+  } else if (workers <= 1) {
     for (size_t i = 0; i < jobs.size(); ++i) {
       const rgb::TrialResult r = runJob(jobs[i], opt.seed, opt.trace);
       rows[i] = decodeCsv(rgb::csvRow(r), r.message);

@@ -62,7 +62,8 @@ uint64_t splitmix64(uint64_t x) {
   return x ^ (x >> 31);
 }
 
-/// Fingertip force a hand command allows (N): the largest over the fingers it drives.
+}  // namespace
+
 double commandedForceN(const HandCommand& cmd, const sim::HandParams& hand) {
   double f = 0.0;
   for (int i = 0; i < kNumFingers; ++i) {
@@ -75,8 +76,6 @@ double commandedForceN(const HandCommand& cmd, const sim::HandParams& hand) {
   }
   return f;
 }
-
-}  // namespace
 
 uint64_t trialSeed(uint64_t bench_seed, const std::string& object, const std::string& condition,
                    ControllerType controller, int trial) {

@@ -63,6 +63,11 @@ struct TrialResult {
 std::unique_ptr<GraspController> makeController(ControllerType type,
                                                 const ControllerConfigs& configs = {});
 
+/// Fingertip force a hand command allows (N): the largest over the fingers it drives (a held
+/// finger is stopped by its worm gear, not pushed by its motor). trials.csv's
+/// peak_commanded_force_n is the largest of these over a trial.
+double commandedForceN(const HandCommand& cmd, const sim::HandParams& hand);
+
 /// Runs one trial to the end (controller done + hold, or timeout). Never throws for a bad
 /// trial: problems become outcome ABORTED / INVALID_GOAL with a message.
 TrialResult runTrial(const sim::TrialSetup& setup, int trial_index,

@@ -33,10 +33,12 @@
 #include "robust_grasp_primitive/sim/object_catalog.h"
 #include "robust_grasp_primitive/sim/sim_params.h"
 #include "robust_grasp_primitive/sim/trial.h"
+#include "ros_trial_runner.h"
 
 namespace rgp = robust_grasp_primitive;
 namespace rgs = robust_grasp_primitive::sim;
 namespace rio = robust_grasp_primitive::ros_io;
+namespace rgb = robust_grasp_primitive::bench;
 
 namespace {
 
@@ -206,15 +208,10 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  rgp::GraspPrimitiveGoal goal;
-  goal.start_pose.header.frame_id = "world";
-  goal.start_pose.pose = rio::ToRos(setup.goal.start_pose);
-  goal.max_finger_force = opt.max_force >= 0.0 ? opt.max_force : setup.goal.max_finger_force_n;
-  goal.preshape = static_cast<uint8_t>(setup.goal.preshape);
-  goal.controller = static_cast<uint8_t>(setup.goal.controller);
-  goal.approach_distance = setup.goal.approach_distance_m;
-  goal.pregrasp_aperture = setup.goal.pregrasp_aperture_m;
-  goal.timeout = opt.timeout >= 0.0 ? opt.timeout : setup.goal.timeout_s;
+  // The goal and the scene as grasp_bench --transport ros sends them (bench/src/ros_trial_runner).
+  rgp::GraspPrimitiveGoal goal = rgb::GoalForTrial(setup);
+  if (opt.max_force >= 0.0) goal.max_finger_force = opt.max_force;
+  if (opt.timeout >= 0.0) goal.timeout = opt.timeout;
 
   ros::ServiceClient control = nh.serviceClient<rgp::SimControl>(rio::kSimControlService);
   auto simControl = [&](rgp::SimControl& srv, const char* what) {
@@ -234,13 +231,7 @@ int main(int argc, char** argv) {
     pause.request.command = rgp::SimControl::Request::PAUSE;
     if (!simControl(pause, "PAUSE")) return 1;
     rgp::SimControl srv;
-    srv.request.command = rgp::SimControl::Request::RESET;
-    srv.request.object_name = setup.object.name;
-    srv.request.object_pose = rio::ToRos(setup.true_object_pose);
-    srv.request.reset_palm = true;
-    srv.request.palm_pose = rio::ToRos(setup.goal.start_pose);
-    srv.request.seed = static_cast<int64_t>(setup.seed);  // the bits; see seed_unsigned
-    srv.request.seed_unsigned = true;
+    srv.request = rgb::ResetForTrial(setup);
     if (!simControl(srv, "RESET")) return 1;
   }
 

@@ -1,0 +1,66 @@
+// grasp_bench --transport ros: the same trials as the in-process runner, through the full
+// stack (grasp_sim -> LCM -> lcm_bridge -> grasp_primitive_node -> back), driven as a lab's
+// client would drive it: sim/control (PAUSE, RESET, RESUME) and the /grasp_primitive action.
+//
+// The trial is set up exactly as in-process (sim::makeTrial, same seed) and judged the same way
+// from ground truth: the object's frame from the bridge's tf (world -> object_ground_truth,
+// SIM_STATE at 100 Hz), lifted >= lift_threshold_m above its rest height and still up after
+// hold_s of sim time with the controller's last commands in force. What the full stack does not
+// show is marked so: max_true_force_n = -1 (no true contact forces over ROS) and
+// sim_params_hash = 0 (the running sim's parameters are not published).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "robust_grasp_primitive/GraspPrimitiveAction.h"
+#include "robust_grasp_primitive/SimControl.h"
+#include "robust_grasp_primitive/sim/trial.h"
+#include "trial_runner.h"
+
+namespace robust_grasp_primitive {
+namespace bench {
+
+/// The action goal of a trial: start pose in the world frame, the trial's force, preshape,
+/// controller, naive inputs and timeout (what grasp_client sends).
+GraspPrimitiveGoal GoalForTrial(const sim::TrialSetup& setup);
+
+/// sim/control RESET of a trial: its object at the true pose, the palm at the start pose, the
+/// sensors' noise reseeded with the trial's seed (all 64 bits).
+SimControl::Request ResetForTrial(const sim::TrialSetup& setup);
+
+struct RosRunnerConfig {
+  double hold_s = 10.0;            ///< as RunnerConfig::hold_s
+  double lift_threshold_m = 0.10;  ///< as RunnerConfig::lift_threshold_m
+  /// Wall time allowed for a trial's goal (a stalled stack must not hang the bench).
+  double wall_timeout_s = 600.0;
+  /// Wall time to wait for the action server and sim/control at start-up.
+  double connect_timeout_s = 30.0;
+  std::string world_frame = "world";
+  std::string object_frame = "object_ground_truth";  ///< lcm_bridge's ~object_frame default
+  bool trace = false;  ///< print each feedback phase change on stderr
+};
+
+/// Runs trials one after the other on one running stack. ros::init must have been called, with
+/// /clock remapped away (the goals are stamped in wall time; see grasp_client.cpp).
+class RosTrialRunner {
+ public:
+  explicit RosTrialRunner(const RosRunnerConfig& config);
+  ~RosTrialRunner();
+  RosTrialRunner(const RosTrialRunner&) = delete;
+  RosTrialRunner& operator=(const RosTrialRunner&) = delete;
+
+  /// Empty when the action server and sim/control answer, else what is missing.
+  std::string connect();
+
+  /// One trial to its end (goal result + hold). Never throws for a bad trial: a stack that does
+  /// not answer gives outcome ABORTED with the reason.
+  TrialResult run(const sim::TrialSetup& setup, int trial_index);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bench
+}  // namespace robust_grasp_primitive
