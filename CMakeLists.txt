@@ -280,6 +280,9 @@ if(CATKIN_ENABLE_TESTING)
   # grasp_client box2 optimal in lockstep succeeds, twice with the same result.
   add_rostest(test/ros/grasp_full_stack.test
     DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node grasp_client)
+  # No hand/status (an older bridge): a goal still ends, the node says why.
+  add_rostest(test/ros/grasp_no_hand_status.test
+    DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node grasp_client)
   # grasp_bench --transport ros: one trial in-process and through the stack, same result.
   add_rostest(test/ros/bench_transport_ros.test
     DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node grasp_bench)

@@ -683,6 +683,10 @@ struct GraspPrimitiveServer::Impl {
     if (!sensors_ok)
       ROS_WARN("grasp_primitive: starting while hand/sensors_ok is false (streams resuming?); "
                "the controller watches its streams itself");
+    if (!status_seen && joint_states_without_status >= kJointStatesBeforeNoStatusWarning)
+      ROS_WARN("grasp_primitive: this goal runs without %s: no finger stalled, no TorqueSwitch "
+               "breakaway and the spread driven, as far as the controller knows",
+               kHandStatusTopic);
     if (goal.controller == ControllerType::kRobust) {
       auto robust = std::make_unique<RobustController>(cfg.robust);
       seedPalmPose(goal.start_pose, t0, robust.get());

@@ -7,6 +7,8 @@ SimpleActionClient (what an outside integrator would use).
                                          sim time, fingers held/opened, wrist backed off; a new
                                          goal preempts the running one (PREEMPTED, the new one
                                          runs); the sim paused mid-grasp -> SENSOR_FAULT, hand held
+  grasp_action_test.py --suite=nostatus  no hand/status (remapped away): the goal still ends
+                                         with a result and the node warns why
   grasp_action_test.py --suite=grasp     grasp_client: box2 optimal succeeds (exit code 0), and
                                          the same seed run again gives the same result (lockstep)
 """
@@ -22,6 +24,7 @@ import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import WrenchStamped
+from rosgraph_msgs.msg import Log
 from std_msgs.msg import Bool
 
 from robust_grasp_primitive.msg import (GraspPrimitiveAction, GraspPrimitiveGoal,
@@ -309,10 +312,35 @@ class Grasp(unittest.TestCase):
         self.assertEqual(summary, Grasp.first)
 
 
+class NoHandStatus(unittest.TestCase):
+    """The node with no hand/status (an older bridge; here the topic is remapped away): a goal
+    still ends with a result, without the hand flags, and the node says so for the goal."""
+
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("grasp_action_test", anonymous=True)
+        cls.seed = rospy.get_param("~seed", 1)
+        cls.logs = []
+        cls.sub = rospy.Subscriber("/rosout", Log, lambda m: cls.logs.append(m.msg))
+
+    def test_goal_ends_and_the_node_warns(self):
+        p, summary = run_client(self.seed)
+        self.assertIsNotNone(summary, "no result from grasp_client:\n" + p.stdout)
+        self.assertIn(p.returncode, (0, 1), p.stdout)
+        deadline = time.time() + 5.0
+        warned = lambda: any("goal runs without hand/status" in m for m in self.logs)
+        while time.time() < deadline and not warned():
+            time.sleep(0.1)
+        self.assertTrue(warned(),
+                        "the node did not warn about the missing hand/status; its logs: %r"
+                        % self.logs[-10:])
+
+
 if __name__ == "__main__":
     suite = "invalid"
     for a in sys.argv[1:]:
         if a.startswith("--suite="):
             suite = a.split("=", 1)[1]
-    cls = {"invalid": InvalidGoals, "cancel": Cancel, "grasp": Grasp}[suite]
+    cls = {"invalid": InvalidGoals, "cancel": Cancel, "grasp": Grasp,
+           "nostatus": NoHandStatus}[suite]
     rostest.rosrun(PKG, "grasp_action_" + suite, cls, sys.argv)
