@@ -76,7 +76,9 @@ TactileFrame TactileModel::render(double time_s, const std::vector<PadContact>& 
   frame.time_s = time_s;
   frame.rows = p_.tactile_rows;
   frame.cols = p_.tactile_cols;
-  frame.cell_pitch_m = p_.tactile_pitch_m;
+  // As the sensor reports it: TACTILE and /hand/tactile carry the pitch as a float32, so the
+  // frame carries that value too and an in-process reader sees what the wire delivers.
+  frame.cell_pitch_m = static_cast<float>(p_.tactile_pitch_m);
   const int n = frame.rows * frame.cols;
   std::array<std::vector<double>, kNumFingers> acc;
   for (auto& a : acc) a.assign(n, 0.0);

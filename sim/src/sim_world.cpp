@@ -16,6 +16,21 @@ namespace sim {
 
 namespace {
 
+/// Sim time after `steps` steps. With a whole number of microseconds per step (the default
+/// 1 ms) it is the step's microsecond count divided by 10^6, correctly rounded: exactly the
+/// double every stream's utime turns back into (lcm_io::utimeToSeconds, and ROS stamps through
+/// the bridge), so a controller fed in-process sees the same times, bit for bit, as one fed
+/// over LCM and ROS. (steps * 0.001 differs from k / 1000 in the last bit for some k, enough
+/// to move a timer's ">=" by a tick.)
+double stepsToSeconds(int64_t steps, double step_s) {
+  const double step_us = step_s * 1e6;
+  const double whole_us = std::round(step_us);
+  if (whole_us >= 1.0 && std::abs(step_us - whole_us) < 1e-9 && steps < (int64_t{1} << 40))
+    return static_cast<double>(steps * static_cast<int64_t>(whole_us)) / 1e6;
+  return static_cast<double>(steps) * step_s;
+}
+
+
 void initOdeOnce() {
   static std::once_flag once;
   std::call_once(once, [] { dInitODE2(0); });
@@ -457,7 +472,7 @@ void SimWorld::stepPhysicsOnly() {
     dWorldStep(m.world, m.params.physics.step_s);
   m.hand->postStep();
   ++m.steps;
-  m.time_s = m.steps * m.params.physics.step_s;
+  m.time_s = stepsToSeconds(m.steps, m.params.physics.step_s);
 }
 
 StepOutput SimWorld::step() {

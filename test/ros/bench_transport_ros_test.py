@@ -48,10 +48,16 @@ class BenchTransportRos(unittest.TestCase):
         self.assertEqual(b["outcome"], a["outcome"], out)
         self.assertEqual(b["success"], a["success"], out)
         self.assertEqual(b["success"], "1", out)
-        # Lifted at about the same sim time (the object frame comes at 100 Hz over tf), and
-        # judged after the same 10 s hold.
-        self.assertAlmostEqual(float(b["time_to_lift_s"]), float(a["time_to_lift_s"]), delta=0.5)
-        self.assertGreaterEqual(float(b["sim_time_s"]), 10.0)
+        # The same trial, tick for tick (1 ms lockstep, every stream bit-exact over LCM and
+        # ROS): every correction and reflex count equal, lifted at the same sim time to the
+        # resolution of the object frame on tf (100 Hz), judged after the same 10 s hold.
+        for key in ("y_corrections", "z_corrections", "parallel_retries", "centring_moves",
+                    "regrasps", "reflex_object_lost", "reflex_adduction",
+                    "reflex_finger_missed", "table_retreats"):
+            self.assertEqual(b[key], a[key], key)
+        self.assertAlmostEqual(float(b["time_to_lift_s"]), float(a["time_to_lift_s"]),
+                               delta=0.0101)
+        self.assertAlmostEqual(float(b["sim_time_s"]), float(a["sim_time_s"]), delta=0.0101)
         self.assertAlmostEqual(float(b["peak_commanded_force_n"]),
                                float(a["peak_commanded_force_n"]), delta=1e-3)
         # What the full stack cannot show is marked, not made up.
