@@ -270,6 +270,12 @@ struct Job {
   int trial;
 };
 
+/// The row of a trial whose setup threw (e.g. an estimated width the hand cannot open to).
+rgb::TrialResult setupFailed(const Job& job, uint64_t seed, const std::exception& e) {
+  return rgb::namedResult(job.object->name, job.condition->name, job.controller, job.trial, seed,
+                          std::string("setup: ") + e.what());
+}
+
 rgb::TrialResult runJob(const Job& job, uint64_t bench_seed, bool trace) {
   const uint64_t seed =
       rgb::trialSeed(bench_seed, job.object->name, job.condition->name, job.controller, job.trial);
@@ -282,14 +288,7 @@ rgb::TrialResult runJob(const Job& job, uint64_t bench_seed, bool trace) {
                                                  config.sim_params.hand.geometry);
     return rgb::runTrial(setup, job.trial, config);
   } catch (const std::exception& e) {
-    rgb::TrialResult r;
-    r.object = job.object->name;
-    r.condition = job.condition->name;
-    r.controller = job.controller;
-    r.trial = job.trial;
-    r.seed = seed;
-    r.outcome = rgp::Outcome::kAborted;
-    r.message = std::string("setup: ") + e.what();
+    rgb::TrialResult r = setupFailed(job, seed, e);
     r.sim_params_hash = config.sim_params.hash();
     return r;
   }
@@ -585,13 +584,7 @@ bool runOverRos(int argc, char** argv, const std::vector<Job>& jobs, const Optio
                                                    seed, sim_params.hand.geometry);
       r = runner.run(setup, job.trial);
     } catch (const std::exception& e) {
-      r.object = job.object->name;
-      r.condition = job.condition->name;
-      r.controller = job.controller;
-      r.trial = job.trial;
-      r.seed = seed;
-      r.outcome = rgp::Outcome::kAborted;
-      r.message = std::string("setup: ") + e.what();
+      r = setupFailed(job, seed, e);
     }
     rows[i] = decodeCsv(rgb::csvRow(r), r.message);
     printTrialLine(job, rows[i]);

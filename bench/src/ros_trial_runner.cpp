@@ -45,9 +45,7 @@ SimControl::Request ResetForTrial(const sim::TrialSetup& setup) {
   return r;
 }
 
-namespace {
-
-bool waitFor(const std::function<bool()>& cond, double wall_s) {
+bool waitForWall(const std::function<bool()>& cond, double wall_s) {
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(wall_s);
   while (ros::ok() && ros::WallTime::now() < end) {
     if (cond()) return true;
@@ -55,6 +53,8 @@ bool waitFor(const std::function<bool()>& cond, double wall_s) {
   }
   return cond();
 }
+
+namespace {
 
 /// Goals are stamped in wall time: sim time restarts at every RESET, and SimpleActionServer
 /// cancels a goal stamped before the last one it took (grasp_client.cpp says more).
@@ -131,15 +131,9 @@ struct RosTrialRunner::Impl {
   }
 
   TrialResult run(const sim::TrialSetup& setup, int trial_index) {
-    TrialResult r;
-    r.object = setup.object.name;
-    r.condition = setup.condition.name;
-    r.controller = setup.controller;
-    r.trial = trial_index;
-    r.seed = setup.seed;
+    TrialResult r = namedResult(setup, trial_index);
     r.max_true_force_n = -1.0;  // not observable over ROS
     r.sim_params_hash = 0;      // the running sim's parameters are not published
-    r.outcome = Outcome::kAborted;
     std::string why;
     const auto fail = [&r](const std::string& message) {
       r.message = "transport ros: " + message;
@@ -159,7 +153,7 @@ struct RosTrialRunner::Impl {
     reset.request = ResetForTrial(setup);
     if (!simControl(reset, "RESET", &why)) return fail(why);
     // Paused, the sim still sends SIM_STATE (the new scene at t = 0) at a wall rate.
-    if (!waitFor([&] { return !locked([&] { return watch.awaiting_reset; }); }, 10.0)) {
+    if (!waitForWall([&] { return !locked([&] { return watch.awaiting_reset; }); }, 10.0)) {
       return fail("no " + config.object_frame +
                   " frame of the reset scene on /tf within 10 s (is lcm_bridge publishing tf?)");
     }
@@ -173,7 +167,7 @@ struct RosTrialRunner::Impl {
                       phase = fb->phase;
                       std::fprintf(stderr, "  t=%8.3f %s\n", fb->elapsed, phase.c_str());
                     });
-    if (!waitFor([&] { return client.getState() != actionlib::SimpleClientGoalState::PENDING; },
+    if (!waitForWall([&] { return client.getState() != actionlib::SimpleClientGoalState::PENDING; },
                  30.0)) {
       client.cancelGoal();
       return fail("the action server did not accept the goal within 30 s");
@@ -183,9 +177,9 @@ struct RosTrialRunner::Impl {
     resume.request.command = SimControl::Request::RESUME;
     if (!simControl(resume, "RESUME", &why)) return fail(why);
 
-    if (!waitFor([&] { return client.getState().isDone(); }, config.wall_timeout_s)) {
+    if (!waitForWall([&] { return client.getState().isDone(); }, config.wall_timeout_s)) {
       client.cancelGoal();
-      waitFor([&] { return client.getState().isDone(); }, 5.0);
+      waitForWall([&] { return client.getState().isDone(); }, 5.0);
       r.outcome = Outcome::kTimeout;
       r.message = "transport ros: no result after " + std::to_string(config.wall_timeout_s) +
                   " s of wall time; canceled";
@@ -219,7 +213,7 @@ struct RosTrialRunner::Impl {
     }
     const double end_s = done_s + config.hold_s;
     // The slowest full stack seen runs at ~1x; 4x the hold in wall time is a stalled stack.
-    if (!waitFor([&] { return locked([&] { return watch.last_t >= end_s - 1e-9; }); },
+    if (!waitForWall([&] { return locked([&] { return watch.last_t >= end_s - 1e-9; }); },
                  std::max(30.0, 4.0 * config.hold_s))) {
       r.message += " [transport ros: the hold did not reach " + std::to_string(end_s) +
                    " s of sim time; not judged]";
@@ -262,7 +256,7 @@ RosTrialRunner::~RosTrialRunner() = default;
 std::string RosTrialRunner::connect() {
   setWallTime();
   const double wait = impl_->config.connect_timeout_s;
-  if (!waitFor([&] { return impl_->client.isServerConnected(); }, wait))
+  if (!waitForWall([&] { return impl_->client.isServerConnected(); }, wait))
     return std::string("no action server on ") + rio::kGraspActionName + " after " +
            std::to_string(wait) + " s (roslaunch robust_grasp_primitive grasp_primitive.launch)";
   if (!impl_->control.waitForExistence(ros::Duration(wait)))
@@ -275,15 +269,7 @@ TrialResult RosTrialRunner::run(const sim::TrialSetup& setup, int trial_index) {
   try {
     return impl_->run(setup, trial_index);
   } catch (const std::exception& e) {
-    TrialResult r;
-    r.object = setup.object.name;
-    r.condition = setup.condition.name;
-    r.controller = setup.controller;
-    r.trial = trial_index;
-    r.seed = setup.seed;
-    r.outcome = Outcome::kAborted;
-    r.message = std::string("transport ros: ") + e.what();
-    return r;
+    return namedResult(setup, trial_index, std::string("transport ros: ") + e.what());
   }
 }
 

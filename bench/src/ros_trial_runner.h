@@ -10,6 +10,7 @@
 // sim_params_hash = 0 (the running sim's parameters are not published).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -28,6 +29,10 @@ GraspPrimitiveGoal GoalForTrial(const sim::TrialSetup& setup);
 /// sim/control RESET of a trial: its object at the true pose, the palm at the start pose, the
 /// sensors' noise reseeded with the trial's seed (all 64 bits).
 SimControl::Request ResetForTrial(const sim::TrialSetup& setup);
+
+/// Polls `cond` every 2 ms of wall time until it holds, `wall_s` passes or ROS shuts down;
+/// returns its last value.
+bool waitForWall(const std::function<bool()>& cond, double wall_s);
 
 struct RosRunnerConfig {
   double hold_s = 10.0;            ///< as RunnerConfig::hold_s

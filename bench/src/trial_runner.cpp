@@ -77,6 +77,25 @@ double commandedForceN(const HandCommand& cmd, const sim::HandParams& hand) {
   return f;
 }
 
+TrialResult namedResult(const std::string& object, const std::string& condition,
+                        ControllerType controller, int trial, uint64_t seed,
+                        const std::string& message) {
+  TrialResult r;
+  r.object = object;
+  r.condition = condition;
+  r.controller = controller;
+  r.trial = trial;
+  r.seed = seed;
+  r.outcome = Outcome::kAborted;
+  r.message = message;
+  return r;
+}
+
+TrialResult namedResult(const sim::TrialSetup& setup, int trial, const std::string& message) {
+  return namedResult(setup.object.name, setup.condition.name, setup.controller, trial, setup.seed,
+                     message);
+}
+
 uint64_t trialSeed(uint64_t bench_seed, const std::string& object, const std::string& condition,
                    ControllerType controller, int trial) {
   uint64_t h = 14695981039346656037ull;
@@ -88,12 +107,8 @@ uint64_t trialSeed(uint64_t bench_seed, const std::string& object, const std::st
 }
 
 TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const RunnerConfig& config) {
-  TrialResult r;
-  r.object = setup.object.name;
-  r.condition = setup.condition.name;
-  r.controller = setup.controller;
-  r.trial = trial_index;
-  r.seed = setup.seed;
+  TrialResult r = namedResult(setup, trial_index);
+  r.outcome = Outcome::kRunning;
   r.sim_params_hash = config.sim_params.hash();
 
   const std::string cfg_err = config.validate();

@@ -58,6 +58,14 @@ struct TrialResult {
   uint64_t sim_params_hash = 0;
 };
 
+/// A result that names its trial (object, condition, controller, index, seed), outcome ABORTED
+/// with `message` until a runner fills it in.
+TrialResult namedResult(const std::string& object, const std::string& condition,
+                        ControllerType controller, int trial, uint64_t seed,
+                        const std::string& message = "");
+/// The same for a trial that was set up.
+TrialResult namedResult(const sim::TrialSetup& setup, int trial, const std::string& message = "");
+
 /// The controller for `type` with its config from `configs`, or nullptr when it is not built
 /// into this binary. Throws std::invalid_argument for an invalid config.
 std::unique_ptr<GraspController> makeController(ControllerType type,

@@ -122,12 +122,7 @@ void onWrench(const geometry_msgs::WrenchStamped::ConstPtr& m) {
 }
 
 bool waitFor(const std::function<bool()>& cond, double wall_s) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(wall_s);
-  while (ros::ok() && ros::WallTime::now() < end) {
-    if (cond()) return true;
-    ros::WallDuration(0.002).sleep();
-  }
-  return cond();
+  return rgb::waitForWall(cond, wall_s);
 }
 
 const char* outcomeName(uint8_t o) { return rgp::toString(static_cast<rgp::Outcome>(o)); }
