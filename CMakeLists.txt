@@ -213,6 +213,7 @@ install(DIRECTORY config sim/data DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_lcm_codec test/unit/test_lcm_codec.cpp)
   target_link_libraries(test_lcm_codec ${PROJECT_NAME}_lcm ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_lcm_codec PRIVATE RGP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   catkin_add_gtest(test_object_catalog test/unit/test_object_catalog.cpp)
   target_link_libraries(test_object_catalog ${PROJECT_NAME}_sim ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_sim_options test/unit/test_sim_options.cpp)

@@ -43,6 +43,7 @@
 
 #include "robust_grasp_primitive/lcm/channels.h"
 #include "robust_grasp_primitive/lcm/codec.h"
+#include "robust_grasp_primitive/lcm/subscribe.h"
 
 namespace {
 
@@ -172,7 +173,7 @@ HopResult runBareLcm(const Options& o) {
       rec->add(std::llround(m.force_n[0]), static_cast<double>(now - m.utime));
     }
   } handler{&rec};
-  rx.subscribe(kBareLcmChannel, &Handler::on, &handler);
+  lio::subscribeMethod<Handler, &Handler::on>(rx, kBareLcmChannel, &handler);
   std::atomic<bool> stop{false};
   std::thread receiver([&] {
     while (!stop) rx.handleTimeout(10);

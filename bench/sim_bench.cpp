@@ -23,6 +23,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "robust_grasp_primitive/lcm/channels.h"
+#include "robust_grasp_primitive/lcm/subscribe.h"
 #include "robust_grasp_primitive/sim/object_catalog.h"
 #include "robust_grasp_primitive/sim/sim_params.h"
 #include "robust_grasp_primitive/sim/sim_server.h"
@@ -173,7 +174,8 @@ Timing runWorldStepWithLcm(rgs::SimWorld& world, int64_t steps) {
   DrainingSubscriber sub;
   for (const char* channel : {rgp::lcm_io::kChannelWristFt, rgp::lcm_io::kChannelHandState,
                               rgp::lcm_io::kChannelTactile, rgp::lcm_io::kChannelSimState}) {
-    lcm.subscribe(channel, &DrainingSubscriber::onMessage, &sub);
+    rgp::lcm_io::subscribeMethod<DrainingSubscriber, &DrainingSubscriber::onMessage>(lcm, channel,
+                                                                                  &sub);
   }
   rgs::SimServerStats stats;
   rgs::SimStateStatus status;
@@ -207,7 +209,8 @@ Timing runWorldStepWithUdpm(rgs::SimWorld& world, int64_t steps) {
   }
   for (const char* channel : {rgp::lcm_io::kChannelHandCommand, rgp::lcm_io::kChannelWristCommand,
                               rgp::lcm_io::kChannelSimCommand}) {
-    lcm.subscribe(channel, &DrainingSubscriber::onMessage, &commands);
+    rgp::lcm_io::subscribeMethod<DrainingSubscriber, &DrainingSubscriber::onMessage>(lcm, channel,
+                                                                                  &commands);
   }
   rgs::SimServerStats stats;
   rgs::SimStateStatus status;

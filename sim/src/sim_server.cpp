@@ -21,6 +21,7 @@
 #include "robust_grasp_primitive/lcm/channels.h"
 #include "robust_grasp_primitive/lcm/codec.h"
 #include "robust_grasp_primitive/lcm/conversions.h"
+#include "robust_grasp_primitive/lcm/subscribe.h"
 #include "robust_grasp_primitive/sim/fault_publishing.h"
 
 namespace robust_grasp_primitive {
@@ -235,9 +236,9 @@ struct SimServer::Impl {
     }
     if (!lcm->good()) throw std::runtime_error(lcmOpenError("(shared instance)"));
 
-    subscribe(lcm_io::kChannelHandCommand, &Impl::onHandCommand);
-    subscribe(lcm_io::kChannelWristCommand, &Impl::onWristCommand);
-    subscribe(lcm_io::kChannelSimCommand, &Impl::onSimCommand);
+    subscribe<&Impl::onHandCommand>(lcm_io::kChannelHandCommand);
+    subscribe<&Impl::onWristCommand>(lcm_io::kChannelWristCommand);
+    subscribe<&Impl::onSimCommand>(lcm_io::kChannelSimCommand);
   }
 
   ~Impl() {
@@ -245,9 +246,10 @@ struct SimServer::Impl {
     for (lcm::Subscription* s : subscriptions) lcm->unsubscribe(s);
   }
 
-  void subscribe(const char* channel,
-                 void (Impl::*handler)(const lcm::ReceiveBuffer*, const std::string&)) {
-    lcm::Subscription* s = lcm->subscribe(channel, handler, this);
+  // Not lcm->subscribe(channel, &Impl::method, this): see lcm/subscribe.h (g++ -fsanitize=vptr).
+  template <lcm_io::RawHandler<Impl> Handler>
+  void subscribe(const char* channel) {
+    lcm::Subscription* s = lcm_io::subscribeMethod<Impl, Handler>(*lcm, channel, this);
     if (!s) throw std::runtime_error(std::string("could not subscribe to LCM channel ") + channel);
     subscriptions.push_back(s);
   }

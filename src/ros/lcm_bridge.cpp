@@ -20,6 +20,7 @@
 #include "robust_grasp_primitive/lcm/channels.h"
 #include "robust_grasp_primitive/lcm/codec.h"
 #include "robust_grasp_primitive/lcm/conversions.h"
+#include "robust_grasp_primitive/lcm/subscribe.h"
 #include "robust_grasp_primitive/ros/conversions.h"
 #include "robust_grasp_primitive/ros/stream_monitor.h"
 
@@ -213,10 +214,10 @@ struct LcmBridge::Impl {
     // force it now so that a missing multicast route is an error at start-up.
     if (!lcm->good() || lcm->getFileno() < 0)
       throw std::runtime_error(lcmOpenError(options.lcm_url));
-    subscribe(lcm_io::kChannelWristFt, &Impl::onWristFt);
-    subscribe(lcm_io::kChannelHandState, &Impl::onHandState);
-    subscribe(lcm_io::kChannelTactile, &Impl::onTactile);
-    subscribe(lcm_io::kChannelSimState, &Impl::onSimState);
+    subscribe<&Impl::onWristFt>(lcm_io::kChannelWristFt);
+    subscribe<&Impl::onHandState>(lcm_io::kChannelHandState);
+    subscribe<&Impl::onTactile>(lcm_io::kChannelTactile);
+    subscribe<&Impl::onSimState>(lcm_io::kChannelSimState);
 
     wrench_pub = nh.advertise<geometry_msgs::WrenchStamped>(kWristWrenchTopic, kSensorQueueSize);
     joint_pub = nh.advertise<sensor_msgs::JointState>(kJointStatesTopic, kSensorQueueSize);
@@ -254,9 +255,10 @@ struct LcmBridge::Impl {
     if (thread.joinable()) thread.join();
   }
 
-  void subscribe(const char* channel,
-                 void (Impl::*handler)(const lcm::ReceiveBuffer*, const std::string&)) {
-    lcm::Subscription* s = lcm->subscribe(channel, handler, this);
+  // Not lcm->subscribe(channel, &Impl::method, this): see lcm/subscribe.h (g++ -fsanitize=vptr).
+  template <lcm_io::RawHandler<Impl> Handler>
+  void subscribe(const char* channel) {
+    lcm::Subscription* s = lcm_io::subscribeMethod<Impl, Handler>(*lcm, channel, this);
     if (!s) throw std::runtime_error(std::string("could not subscribe to LCM channel ") + channel);
     subscriptions.push_back(s);
   }

@@ -14,6 +14,7 @@
 #include "robust_grasp_primitive/lcm/channels.h"
 #include "robust_grasp_primitive/lcm/codec.h"
 #include "robust_grasp_primitive/lcm/conversions.h"
+#include "robust_grasp_primitive/lcm/subscribe.h"
 #include "robust_grasp_primitive/sim/faults.h"
 #include "robust_grasp_primitive/sim/object_catalog.h"
 #include "robust_grasp_primitive/sim/sim_options.h"
@@ -437,7 +438,8 @@ namespace {
 class Answerer {
  public:
   explicit Answerer(lcm::LCM& lcm) : lcm_(lcm) {
-    sub_ = lcm.subscribe(rgp::lcm_io::kChannelHandState, &Answerer::onHandState, this);
+    sub_ = rgp::lcm_io::subscribeMethod<Answerer, &Answerer::onHandState>(
+        lcm, rgp::lcm_io::kChannelHandState, this);
   }
   ~Answerer() { lcm_.unsubscribe(sub_); }
   int64_t received = 0;

@@ -10,11 +10,16 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <new>
 #include <random>
+#include <regex>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
@@ -22,6 +27,7 @@
 #include "robust_grasp_primitive/lcm/channels.h"
 #include "robust_grasp_primitive/lcm/codec.h"
 #include "robust_grasp_primitive/lcm/conversions.h"
+#include "robust_grasp_primitive/lcm/subscribe.h"
 
 // ---------------------------------------------------------------------------------------------
 // Allocation probe. Replacing the global operator new lets the hostile-count tests assert what
@@ -339,7 +345,7 @@ TYPED_TEST(LcmCodecTypedTest, RoundTripsOverMemq) {
   ASSERT_TRUE(lcm.good());
   const std::string channel = channelFor(static_cast<const TypeParam*>(nullptr));
   RawCapture capture;
-  ASSERT_NE(nullptr, lcm.subscribe(channel, &RawCapture::onMessage, &capture));
+  ASSERT_NE(nullptr, (subscribeMethod<RawCapture, &RawCapture::onMessage>(lcm, channel, &capture)));
 
   const TypeParam original = sample<TypeParam>();
   const std::vector<uint8_t> bytes = encode(original);
@@ -895,6 +901,86 @@ TEST(LcmConversions, WristCommandRoundTrip) {
     EXPECT_EQ(c.max_linear_speed_m_s, back.max_linear_speed_m_s);
     EXPECT_EQ(c.max_angular_speed_rad_s, back.max_angular_speed_rad_s);
   }
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// subscribeMethod (lcm/subscribe.h): LCM's member-function subscribe without its
+// pointer-to-member call, which g++ miscompiles under -fsanitize=vptr.
+
+TEST(LcmSubscribe, DispatchesEachChannelToTheNamedMethodOfItsObject) {
+  struct Counter {
+    void onA(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+      seen.emplace_back("A:" + channel, rbuf->data_size);
+    }
+    void onB(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+      seen.emplace_back("B:" + channel, rbuf->data_size);
+    }
+    std::vector<std::pair<std::string, uint32_t>> seen;
+  };
+  lcm::LCM lcm("memq://");
+  ASSERT_TRUE(lcm.good());
+  Counter first, second;
+  lcm::Subscription* a = subscribeMethod<Counter, &Counter::onA>(lcm, "CHAN_A", &first);
+  lcm::Subscription* b = subscribeMethod<Counter, &Counter::onB>(lcm, "CHAN_.*", &second);
+  ASSERT_NE(nullptr, a);
+  ASSERT_NE(nullptr, b);
+
+  const uint8_t bytes[5] = {1, 2, 3, 4, 5};
+  ASSERT_EQ(0, lcm.publish("CHAN_A", bytes, 3));
+  ASSERT_EQ(0, lcm.publish("CHAN_B", bytes, 5));
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  using Seen = std::vector<std::pair<std::string, uint32_t>>;
+  EXPECT_EQ((Seen{{"A:CHAN_A", 3}}), first.seen);
+  EXPECT_EQ((Seen{{"B:CHAN_A", 3}, {"B:CHAN_B", 5}}), second.seen);
+
+  // The Subscription is LCM's own: unsubscribe stops the dispatch.
+  lcm.unsubscribe(a);
+  ASSERT_EQ(0, lcm.publish("CHAN_A", bytes, 1));
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  EXPECT_EQ(1u, first.seen.size());
+  ASSERT_EQ(3u, second.seen.size());
+  EXPECT_EQ((std::pair<std::string, uint32_t>{"B:CHAN_A", 1}), second.seen.back());
+}
+
+std::string readSource(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// g++ (12.2) -fsanitize=vptr breaks LCM's `lcm.subscribe(channel, &Class::method, object)`
+// (docs/hardening.md); `rgp sanitize` is the only build that would notice a new one, so every
+// C++ source of the package is checked here. ROS's subscribe takes a queue size second.
+TEST(LcmSubscribe, NoSourceUsesLcmsMemberFunctionSubscribe) {
+  namespace fs = std::filesystem;
+  const fs::path root(RGP_SOURCE_DIR);
+  ASSERT_TRUE(fs::exists(root / "include/robust_grasp_primitive/lcm/subscribe.h")) << root;
+  // subscribe( <channel>, &Class::method, <object> ) or ( <channel>, <pointer-to-member>, this ).
+  const std::regex member_subscribe(
+      R"(\bsubscribe\s*\(\s*[^,();]+,\s*(&\s*[A-Za-z_][A-Za-z_0-9]*\s*::\s*[A-Za-z_][A-Za-z_0-9:]*|[A-Za-z_][A-Za-z_0-9]*)\s*,\s*[^,();]+\))");
+  int files = 0;
+  for (const char* dir : {"src", "sim", "test", "bench", "fuzz", "include"}) {
+    ASSERT_TRUE(fs::is_directory(root / dir)) << root / dir;
+    for (const auto& e : fs::recursive_directory_iterator(root / dir)) {
+      const std::string ext = e.path().extension().string();
+      if (ext != ".cpp" && ext != ".h" && ext != ".hpp") continue;
+      ++files;
+      // Comments may name the forbidden call; code may not.
+      std::istringstream lines(readSource(e.path()));
+      std::string code, line;
+      while (std::getline(lines, line)) code += line.substr(0, line.find("//")) + "\n";
+      for (auto it = std::sregex_iterator(code.begin(), code.end(), member_subscribe);
+           it != std::sregex_iterator(); ++it) {
+        ADD_FAILURE() << e.path() << ": '" << it->str()
+                      << "': LCM member-function subscribe; use lcm_io::subscribeMethod";
+      }
+    }
+  }
+  EXPECT_GT(files, 50);
 }
 
 }  // namespace

@@ -24,6 +24,7 @@
 #include "robust_grasp_primitive/lcm/channels.h"
 #include "robust_grasp_primitive/lcm/codec.h"
 #include "robust_grasp_primitive/lcm/conversions.h"
+#include "robust_grasp_primitive/lcm/subscribe.h"
 #include "robust_grasp_primitive/sim/object_catalog.h"
 #include "robust_grasp_primitive/sim/sim_server.h"
 #include "robust_grasp_primitive/sim/sim_world.h"
@@ -90,10 +91,10 @@ rgp_lcm::sim_command_t resetCommand(const std::string& object_name, const rgp::P
 class Recorder {
  public:
   explicit Recorder(lcm::LCM& lcm) : lcm_(lcm) {
-    subs_.push_back(lcm.subscribe(lio::kChannelWristFt, &Recorder::onWristFt, this));
-    subs_.push_back(lcm.subscribe(lio::kChannelHandState, &Recorder::onHandState, this));
-    subs_.push_back(lcm.subscribe(lio::kChannelTactile, &Recorder::onTactile, this));
-    subs_.push_back(lcm.subscribe(lio::kChannelSimState, &Recorder::onSimState, this));
+    subs_.push_back(lio::subscribeMethod<Recorder, &Recorder::onWristFt>(lcm, lio::kChannelWristFt, this));
+    subs_.push_back(lio::subscribeMethod<Recorder, &Recorder::onHandState>(lcm, lio::kChannelHandState, this));
+    subs_.push_back(lio::subscribeMethod<Recorder, &Recorder::onTactile>(lcm, lio::kChannelTactile, this));
+    subs_.push_back(lio::subscribeMethod<Recorder, &Recorder::onSimState>(lcm, lio::kChannelSimState, this));
   }
   ~Recorder() {
     for (auto* s : subs_) lcm_.unsubscribe(s);
