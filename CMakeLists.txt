@@ -265,6 +265,10 @@ if(CATKIN_ENABLE_TESTING)
   # grasp-primitive action server: invalid goals, cancel, a full-stack grasp (python3 actionlib).
   add_rostest(test/ros/grasp_action_invalid.test DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)
   add_rostest(test/ros/grasp_action_cancel.test DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)
+  # A hung wrist F/T driver (grasp_sim --faults freeze=wrist_ft@2.0): ROBUST and NAIVE goals end
+  # SENSOR_FAULT at the freeze (the node counts wrenches repeating the newest stamp).
+  add_rostest(test/ros/grasp_action_frozen_wrist.test
+    DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)
   # grasp_client box2 optimal in lockstep succeeds, twice with the same result.
   add_rostest(test/ros/grasp_full_stack.test
     DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node grasp_client)

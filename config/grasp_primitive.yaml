@@ -13,6 +13,7 @@ lockstep_answer: true
 hand_rate_hz: 200.0
 tactile_rate_hz: 50.0
 stream_wait_periods: 1.5   # 1.0 in lockstep (launch arg lockstep:=true): exact sample-to-tick order
+wrist_frozen_periods: 3    # more wrenches than this in a row with the same stamp: SENSOR_FAULT
 robust:
   hand_max_fingertip_force_n: 15.0
   hand_max_torque_nm: 1.2

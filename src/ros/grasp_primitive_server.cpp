@@ -169,6 +169,7 @@ std::string GraspServerOptions::validate() const {
     return "lockstep_period_s: must be >= 1e-6 s";
   if (!finite(stream_wait_periods) || stream_wait_periods < 1.0)
     return "stream_wait_periods: must be >= 1";
+  if (wrist_frozen_periods < 1) return "wrist_frozen_periods: must be >= 1";
   return "";
 }
 
@@ -185,6 +186,7 @@ GraspServerConfig LoadGraspServerConfig(const ros::NodeHandle& nh) {
   nh.param("tactile_rate_hz", s.tactile_rate_hz, s.tactile_rate_hz);
   nh.param("stream_wait_periods", s.stream_wait_periods, s.stream_wait_periods);
   nh.param("lockstep_period_s", s.lockstep_period_s, s.lockstep_period_s);
+  nh.param("wrist_frozen_periods", s.wrist_frozen_periods, s.wrist_frozen_periods);
   std::string why = s.validate();
   if (!why.empty()) throw std::invalid_argument("~" + why);
   loadRobust(nh, &c.robust);
@@ -209,6 +211,7 @@ std::string DescribeGraspServerConfig(const GraspServerConfig& c) {
     << "tactile_rate_hz: " << c.server.tactile_rate_hz << "\n"
     << "stream_wait_periods: " << c.server.stream_wait_periods << "\n"
     << "lockstep_period_s: " << c.server.lockstep_period_s << "\n"
+    << "wrist_frozen_periods: " << c.server.wrist_frozen_periods << "\n"
     << "robust:\n";
 #define RGP_DESC_R(f) o << "  " #f ": " << std::fixed << c.robust.f << std::defaultfloat << "\n";
 #define RGP_DESC_RI(f) o << "  " #f ": " << c.robust.f << "\n";
@@ -264,6 +267,8 @@ struct GraspPrimitiveServer::Impl {
     have_hand_stamp = have_tactile_stamp = true;
     have_status_stamp = status_seen;
     last_hand_stamp_s = last_tactile_stamp_s = last_status_stamp_s = 0.0;
+    have_wrist_stamp = false;
+    wrist_repeats = 0;
     if (active) {
       finishWith(Outcome::kAborted, "simulator reset (sim time went backwards) during the goal",
                  true);
@@ -275,8 +280,29 @@ struct GraspPrimitiveServer::Impl {
     const WristFtSample w = FromRos(*msg);
     const double last = wrench_queue.empty() ? now_s : wrench_queue.back().time_s;
     if (have_time && w.time_s < last - kTimeJumpS) onTimeJump(w.time_s);
+    noteWristStamp(w.time_s);
     wrench_queue.push_back(w);
     drain();
+  }
+
+  /// A hung wrist driver (GraspServerOptions::wrist_frozen_periods): counts the wrenches in a
+  /// row whose stamp repeats the newest one, as RobustController counts repeats. A newer stamp
+  /// resets the count; an older one (late, reordered) neither counts nor resets it.
+  void noteWristStamp(double t) {
+    if (!have_wrist_stamp || t > newest_wrist_stamp_s) {
+      have_wrist_stamp = true;
+      newest_wrist_stamp_s = t;
+      wrist_repeats = 0;
+      return;
+    }
+    if (t != newest_wrist_stamp_s) return;
+    ++wrist_repeats;
+    if (active && wrist_repeats > cfg.server.wrist_frozen_periods) {
+      sensorFault(std::string(kWristWrenchTopic) + " frozen: " + std::to_string(wrist_repeats) +
+                  " samples in a row repeat the stamp " + num(t) +
+                  " s (a hung driver; the limit is " +
+                  std::to_string(cfg.server.wrist_frozen_periods) + " periods)");
+    }
   }
 
   /// The wrench and joint-state topics travel on separate connections: a tick waits (a few
@@ -729,6 +755,10 @@ struct GraspPrimitiveServer::Impl {
   bool have_wrench_wall = false;
   SteadyClock::time_point last_wrench_wall;
   std::deque<WristFtSample> wrench_queue;
+  /// Newest wrench stamp and the wrenches since that repeated it (noteWristStamp).
+  bool have_wrist_stamp = false;
+  double newest_wrist_stamp_s = 0.0;
+  int wrist_repeats = 0;
   bool have_tactile_stamp = false;
   double last_tactile_stamp_s = 0.0;
   bool have_hand_stamp = false;

@@ -9,7 +9,13 @@ SimpleActionClient (what an outside integrator would use).
                                          runs); the sim paused mid-grasp -> SENSOR_FAULT, hand held
   grasp_action_test.py --suite=grasp     grasp_client: box2 optimal succeeds (exit code 0), and
                                          the same seed run again gives the same result (lockstep)
+  grasp_action_test.py --suite=frozen_wrist
+                                         grasp_sim --faults freeze=wrist_ft@2.0 (the wrench keeps
+                                         arriving with its last stamp before 2.0 s): a ROBUST and
+                                         a NAIVE goal, each in a RESET scene, end SENSOR_FAULT at
+                                         the freeze, naming the wrist, with every finger held
 """
+import itertools
 import math
 import subprocess
 import sys
@@ -20,8 +26,9 @@ import unittest
 import actionlib
 import rospy
 import rostest
-from actionlib_msgs.msg import GoalStatus
+from actionlib_msgs.msg import GoalID, GoalStatus
 from geometry_msgs.msg import WrenchStamped
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
 
 from robust_grasp_primitive.msg import (GraspPrimitiveAction, GraspPrimitiveGoal,
@@ -275,6 +282,116 @@ class Cancel(unittest.TestCase):
             control(SimControlRequest(command=SimControlRequest.RESUME))
 
 
+class FrozenWrist(unittest.TestCase):
+    """The wrist F/T driver hangs: wrist/wrench goes on arriving at its rate, every message with
+    the stamp of the last sample before FREEZE_AT_S (grasp_sim --faults freeze=wrist_ft@T; it
+    applies again after each RESET, sim time restarting at 0). The node's clock is the wrench
+    stamp, so it stops; the hand and tactile stamps go on. The goal must end SENSOR_FAULT, with
+    the hand held, within a few wrist periods of the freeze, whatever the controller."""
+    FREEZE_AT_S = 2.0       # as in grasp_action_frozen_wrist.test
+    WRIST_PERIOD_S = 0.001  # grasp_sim's WRIST_FT
+    # Sim time when the result arrives, from the hand/joint_states stamps (that stream is not
+    # frozen; /clock is no measure here: the bridge sets it from every stream's stamp, so it
+    # jumps back to the frozen one at every wrench). The fault is due 3 wrist periods after the
+    # freeze; lockstep then waits up to its 1 s time-out per 5 ms period for an answer the
+    # stopped node cannot give, so allow some periods of that.
+    HAND_AFTER_FREEZE_LIMIT_S = 0.1
+    RESULT_WAIT_S = 120.0   # wall: preshape etc. up to the freeze, then the fault
+
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("grasp_action_test", anonymous=True)
+        cls.streams = Streams()
+        cls.client = actionlib.SimpleActionClient("grasp_primitive", GraspPrimitiveAction)
+        # Goal ids stamped in wall time (as preemption_storm.py): sim time restarts at each
+        # RESET, and SimpleActionServer cancels (RECALLED) a goal stamped before the last one.
+        counter = itertools.count()
+        cls.client.action_client.manager._generate_id = lambda: GoalID(
+            id="frozen-wrist-%d-%.6f" % (next(counter), time.time()),
+            stamp=rospy.Time.from_sec(time.time()))
+        assert cls.client.wait_for_server(rospy.Duration(SERVER_WAIT_S)), "no action server"
+        rospy.wait_for_service("sim/control", SERVER_WAIT_S)
+        cls.control = rospy.ServiceProxy("sim/control", SimControl)
+        cls.hand_stamp = [-1.0]
+        rospy.Subscriber("hand/joint_states", JointState,
+                         lambda m: cls.hand_stamp.__setitem__(0, m.header.stamp.to_sec()),
+                         queue_size=100)
+
+    def reset_scene(self):
+        """PAUSE, RESET the default scene (box2 at the origin, palm above it), RESUME; waits
+        until the new scene runs (sim time restarted, before the freeze)."""
+        s = self.streams
+        ok = self.control(SimControlRequest(command=SimControlRequest.PAUSE)).success
+        req = SimControlRequest(command=SimControlRequest.RESET)
+        req.object_name = "box2"
+        req.object_pose.position.z = 0.0175
+        req.object_pose.orientation.w = 1.0
+        req.reset_palm = True
+        req.palm_pose.position.z = 0.035 + 0.05
+        req.palm_pose.orientation.x = 1.0
+        req.seed = 1
+        ok = self.control(req).success and ok
+        ok = self.control(SimControlRequest(command=SimControlRequest.RESUME)).success and ok
+        self.assertTrue(ok, "sim/control PAUSE/RESET/RESUME refused")
+        self.assertTrue(wait_until(lambda: 0.05 < s.now() < 1.0, SERVER_WAIT_S),
+                        "the reset scene did not start (wrench stamp %.3f s)" % s.now())
+
+    def expect_fault_at_freeze(self, goal, label):
+        s = self.streams
+        self.assertTrue(wait_until(lambda: s.sensors_ok and 0.05 < s.now(), SERVER_WAIT_S),
+                        "sensors never became ok")
+        self.assertLess(s.now(), self.FREEZE_AT_S - 1.0, "%s: too late to start" % label)
+        phases = []
+        with s.lock:
+            n_hand = len(s.hand)
+        self.client.send_goal(goal, feedback_cb=lambda fb: phases.append(fb.phase))
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(self.RESULT_WAIT_S)),
+                        "%s: no result %.0f s after the goal (wrench stamp %.3f s, joint states"
+                        " %.3f s, phases %s): the frozen wrist was not caught"
+                        % (label, self.RESULT_WAIT_S, s.now(), self.hand_stamp[0],
+                           sorted(set(phases))))
+        hand_at_result = self.hand_stamp[0]
+        r = self.client.get_result()
+        self.assertEqual(self.client.get_state(), GoalStatus.ABORTED, "%s: %s" % (label, r.message))
+        self.assertEqual(r.outcome, GraspPrimitiveResult.SENSOR_FAULT, "%s: %s" % (label, r.message))
+        self.assertIn("wrist/wrench", r.message)
+        self.assertIn("hold", r.message)
+        # At the freeze, not before it (another cause) nor long after it: the node's clock
+        # stopped at the last stamp before the freeze, the other streams' went on a little.
+        frozen_stamp = s.now()
+        self.assertGreaterEqual(frozen_stamp, self.FREEZE_AT_S - 1.5 * self.WRIST_PERIOD_S,
+                                "%s: ended before the freeze: %s" % (label, r.message))
+        self.assertLess(frozen_stamp, self.FREEZE_AT_S, label)
+        self.assertGreaterEqual(hand_at_result, self.FREEZE_AT_S, label)
+        self.assertLessEqual(hand_at_result - self.FREEZE_AT_S, self.HAND_AFTER_FREEZE_LIMIT_S,
+                             "%s: result at joint states %.3f s" % (label, hand_at_result))
+        # The hand stopped: a command holding every finger, sent for this goal after the freeze.
+        def held_after_freeze():
+            with s.lock:
+                return [m for _, m in s.hand[n_hand:]
+                        if m.header.stamp.to_sec() >= frozen_stamp - 1e-6 and
+                        all(mode == HandCommandStamped.FINGER_HOLD
+                            for mode in bytearray(m.finger_mode))]
+        self.assertTrue(wait_until(held_after_freeze, 5.0),
+                        "%s: no hand command holding every finger after the fault" % label)
+        rospy.loginfo("%s: %s (joint states at %.4f s at the result, wrench stamp %.4f s)",
+                      label, r.message, hand_at_result, frozen_stamp)
+
+    def test_1_robust_goal(self):
+        # A fresh scene: at max rate the sim may be past the freeze by the time this runs.
+        self.reset_scene()
+        self.expect_fault_at_freeze(valid_goal(), "ROBUST")
+
+    def test_2_naive_goal(self):
+        # The naive controller does not look at stamps; the node must catch it all the same.
+        self.reset_scene()
+        g = valid_goal()
+        g.controller = GraspPrimitiveGoal.NAIVE
+        g.pregrasp_aperture = 0.08
+        g.approach_distance = 0.05
+        self.expect_fault_at_freeze(g, "NAIVE")
+
+
 def run_client(seed):
     cmd = ["rosrun", PKG, "grasp_client", "--object", "box2", "--condition", "optimal",
            "--seed", str(seed), "--wall-timeout", "300"]
@@ -314,5 +431,6 @@ if __name__ == "__main__":
     for a in sys.argv[1:]:
         if a.startswith("--suite="):
             suite = a.split("=", 1)[1]
-    cls = {"invalid": InvalidGoals, "cancel": Cancel, "grasp": Grasp}[suite]
+    cls = {"invalid": InvalidGoals, "cancel": Cancel, "grasp": Grasp,
+           "frozen_wrist": FrozenWrist}[suite]
     rostest.rosrun(PKG, "grasp_action_" + suite, cls, sys.argv)

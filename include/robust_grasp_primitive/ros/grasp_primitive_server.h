@@ -67,6 +67,14 @@ struct GraspServerOptions {
   /// it (streams exactly periodic in sim time, as grasp_sim's: the lockstep launch files use
   /// it, so that a trial does not depend on which topic's message arrived first).
   double stream_wait_periods = 1.5;
+  /// A hung wrist driver goes on publishing its last sample, old stamp and all, at its rate.
+  /// The node's clock is the wrench stamp, so it stops with it and the controllers' own stream
+  /// watch (in that clock) cannot fire. So the node counts the wrenches in a row that repeat the
+  /// newest stamp (each is one period of the stream). When there are more than this many, a
+  /// running goal ends SENSOR_FAULT with the hand and arm held. The default 3 matches
+  /// RobustConfig::wrist_stale_s at 1 kHz: the fault comes with the 4th repeat, 3 periods after
+  /// the freeze, as in-process. Must be >= 1: a single repeat is a duplicate, not a hang.
+  int wrist_frozen_periods = 3;
 
   /// Empty when usable, else "field: why".
   std::string validate() const;
