@@ -131,6 +131,8 @@ std::string NaiveController::start(const GraspGoal& goal, double time_s) {
     return err;
   }
   goal_ = goal;
+  // Accepted within 1e-3 of unit norm; commanded as a unit quaternion (as RobustController).
+  goal_.start_pose.orientation.normalize();
   start_s_ = time_s;
   timeout_s_ = goal.timeout_s > 0.0 ? goal.timeout_s : config_.default_timeout_s;
   torque_limit_nm_ = geometry_.proximalTorqueForFingertipForce(goal.max_finger_force_n);

@@ -48,6 +48,9 @@ TEST(FuzzGoalReplay, Seeds) {
 // subnormal_force_zero_torque: max_finger_force 4.9e-324 N was accepted and gave a torque limit
 // of 0 (= hardware maximum). tactile_inf_lifts_force_cap: an infinite tactile cell made the
 // contact lever NaN, and the close then ran at close_torque_nm above the goal's force cap.
+// infinite_proximal_infinite_open_target: an infinite joint reading became an infinite finger
+// target. naive_non_unit_start_quaternion: the naive controller commanded the goal's start
+// orientation (norm 1.0000019, accepted within 1e-3) without normalising it.
 TEST(FuzzGoalReplay, Regressions) {
-  replay(RGP_SOURCE_DIR "/fuzz/regressions/fuzz_goal", 2);
+  replay(RGP_SOURCE_DIR "/fuzz/regressions/fuzz_goal", 4);
 }

@@ -137,6 +137,17 @@ std::vector<std::string> runToEnd(NaiveController& c, FakeRobot& robot, double m
   return phases;
 }
 
+/// Runs for `run_s` of controller time (or until done), then preempts if still running.
+void preemptAfter(NaiveController& c, FakeRobot& robot, double run_s) {
+  double t = 0.0;
+  robot.apply(c.step(robot.sample(t), t));
+  while (!c.status().done() && t < run_s) {
+    t += kDt;
+    robot.apply(c.step(robot.sample(t), t));
+  }
+  if (!c.status().done()) robot.apply(c.preempt(t + kDt));
+}
+
 }  // namespace
 
 TEST(NaiveGoal, InvalidGoalsAreRefusedNamingTheField) {
@@ -284,6 +295,32 @@ TEST(NaiveForce, CommandedForceNeverExceedsTheGoal) {
       EXPECT_LE(ctl.status().peak_commanded_force_n, force + 1e-9);
       EXPECT_NEAR(ctl.status().peak_commanded_force_n, force, 1e-9);
     }
+  }
+}
+
+// fuzz_goal (fuzz/regressions/fuzz_goal/naive_non_unit_start_quaternion.bin): a start
+// orientation within the accepted 1e-3 of unit norm was commanded as it came, so the palm pose
+// targets had a quaternion of norm 1.0000019 (the robust controller normalises its copy).
+TEST(NaiveGoal, StartOrientationWithinToleranceIsCommandedNormalised) {
+  for (const double scale : {1.0 + 9e-4, 1.0 - 9e-4}) {
+    SCOPED_TRACE(scale);
+    GraspGoal g = validGoal();
+    g.start_pose.orientation.coeffs() *= scale;
+    ASSERT_NEAR(g.start_pose.orientation.norm(), scale, 1e-12);
+    NaiveController ctl;
+    FakeRobot robot;
+    ASSERT_EQ(ctl.start(g, 0.0), "");
+    preemptAfter(ctl, robot, 3.0);
+    ASSERT_GT(robot.wrist_cmds.size(), 10u);
+    for (const rgp::WristCommand& w : robot.wrist_cmds) {
+      ASSERT_EQ(w.mode, rgp::WristCommand::Mode::kPose);
+      EXPECT_NEAR(w.target.orientation.norm(), 1.0, 1e-12) << "at t = " << w.time_s;
+      EXPECT_TRUE(w.target.isValid()) << "at t = " << w.time_s;
+    }
+    // The normalised goal orientation, not another one.
+    EXPECT_NEAR(robot.wrist_cmds.front().target.orientation.angularDistance(
+                    validGoal().start_pose.orientation),
+                0.0, 1e-9);
   }
 }
 
