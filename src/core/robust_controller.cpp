@@ -333,12 +333,26 @@ void RobustController::moveTo(const Pose& target, double t, double speed) {
 // ---------------------------------------------------------------------------------------------
 // Sensors
 
+namespace {
+bool jointAnglesFinite(const HandStateSample& h) {
+  if (!std::isfinite(h.spread_rad)) return false;
+  for (const FingerState& f : h.fingers)
+    if (!std::isfinite(f.proximal_rad) || !std::isfinite(f.distal_rad)) return false;
+  return true;
+}
+}  // namespace
+
 void RobustController::updateSensors(const SensorInputs& in, double t) {
   // A sample counts as news only when its stamp is newer than the last one taken: a hung
   // driver that keeps repeating its last sample (old stamp), a duplicate or an out-of-order
   // sample neither refreshes the stream's staleness clock nor overwrites newer data.
   const bool new_wrist = in.wrist && (!have_wrist_ || in.wrist->time_s > wrist_.time_s);
-  const bool new_hand = in.hand && (!have_hand_ || in.hand->time_s > hand_.time_s);
+  // A hand sample with a non-finite joint angle says nothing usable about the fingers (the
+  // kinematics of an infinite angle is NaN: found by fuzz_goal, a NaN Z-alignment pivot became
+  // a NaN palm target). It is not taken, as if it had not arrived: a stream of nothing else
+  // goes stale (hand_silent_s).
+  const bool new_hand = in.hand && jointAnglesFinite(*in.hand) &&
+                        (!have_hand_ || in.hand->time_s > hand_.time_s);
   in_new_tactile_ = in.tactile && (!have_tactile_ || in.tactile->time_s > tactile_.time_s);
   // The same stamp again: a duplicate once, a hung driver when it goes on.
   auto repeats = [](bool fresh, int count, const auto& sample, double last_stamp) {

@@ -51,6 +51,8 @@ TEST(FuzzGoalReplay, Seeds) {
 // infinite_proximal_infinite_open_target: an infinite joint reading became an infinite finger
 // target. naive_non_unit_start_quaternion: the naive controller commanded the goal's start
 // orientation (norm 1.0000019, accepted within 1e-3) without normalising it.
+// nonfinite_joint_nan_palm_target: joint readings of 1e300 and inf rad made the robust Z
+// alignment's pivot NaN, and the regrasp commanded a NaN palm position.
 TEST(FuzzGoalReplay, Regressions) {
-  replay(RGP_SOURCE_DIR "/fuzz/regressions/fuzz_goal", 4);
+  replay(RGP_SOURCE_DIR "/fuzz/regressions/fuzz_goal", 5);
 }

@@ -965,6 +965,51 @@ TEST(RobustSensorFaults, FrozenStreamRepeatingOldStampsStopsTheHandWithinThreePe
   }
 }
 
+// fuzz_goal (fuzz/regressions/fuzz_goal/nonfinite_joint_nan_palm_target.bin): hand samples
+// with joint angles of 1e300 and +inf rad reached the Z alignment, whose pivot (F3's pad
+// point) was then NaN, and the regrasp commanded a NaN palm position. A hand sample with a
+// non-finite joint angle is not taken (as one that did not arrive): a stream of nothing else
+// ends SENSOR_FAULT after hand_silent_s, hand held, and no palm target is ever non-finite.
+TEST(RobustSensorFaults, HandSamplesWithNonFiniteJointAnglesAreNotTaken) {
+  struct Case {
+    const char* what;
+    std::function<void(rgp::HandStateSample&)> corrupt;
+  };
+  const Case cases[] = {
+      {"F3 proximal +inf", [](rgp::HandStateSample& s) { s.fingers[rgp::kF3].proximal_rad = kInf; }},
+      {"F1 distal NaN", [](rgp::HandStateSample& s) { s.fingers[rgp::kF1].distal_rad = std::nan(""); }},
+      {"spread -inf", [](rgp::HandStateSample& s) { s.spread_rad = -kInf; }},
+  };
+  const RobustConfig cfg;
+  for (const Case& c : cases) {
+    Harness h(happyScenario());
+    ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "") << c.what;
+    ASSERT_TRUE(h.runUntilPhase(Phase::kClose)) << c.what;
+    const double from = h.now();
+    h.in_filter = [&](SensorInputs& in) {
+      if (in.hand) c.corrupt(*in.hand);
+    };
+    int non_finite_targets = 0;
+    h.per_tick.push_back([&](Harness& hh) {
+      if (hh.last.wrist && hh.last.wrist->mode == rgp::WristCommand::Mode::kPose &&
+          !hh.last.wrist->target.isValid())
+        ++non_finite_targets;
+    });
+    ASSERT_TRUE(h.runToEnd(1.0)) << c.what;
+    const auto& st = h.ctrl.status();
+    EXPECT_EQ(st.outcome, Outcome::kSensorFault) << c.what << ": " << st.message;
+    EXPECT_TRUE(contains(st.message, "HAND_STATE")) << c.what << ": " << st.message;
+    // The last good sample came at most one hand period (5 ms) before `from`.
+    const double fault_t = h.phases.back().t;
+    EXPECT_LE(fault_t - from, cfg.hand_silent_s + kDt + 1e-9) << c.what;
+    EXPECT_GT(fault_t - from, cfg.hand_silent_s - 0.005 - 1e-9) << c.what;
+    EXPECT_EQ(non_finite_targets, 0) << c.what;
+    ASSERT_TRUE(h.last.hand.has_value()) << c.what;
+    EXPECT_TRUE(allHold(h.last.hand.value())) << c.what;
+    EXPECT_TRUE(legalHistory(h.ctrl)) << c.what;
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // 6. Invalid goals and config
 
