@@ -226,6 +226,7 @@ install(DIRECTORY config sim/data DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_lcm_codec test/unit/test_lcm_codec.cpp)
   target_link_libraries(test_lcm_codec ${PROJECT_NAME}_lcm ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_lcm_codec PRIVATE RGP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   catkin_add_gtest(test_object_catalog test/unit/test_object_catalog.cpp)
   target_link_libraries(test_object_catalog ${PROJECT_NAME}_sim ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_sim_options test/unit/test_sim_options.cpp)
@@ -277,6 +278,10 @@ if(CATKIN_ENABLE_TESTING)
   # grasp-primitive action server: invalid goals, cancel, a full-stack grasp (python3 actionlib).
   add_rostest(test/ros/grasp_action_invalid.test DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)
   add_rostest(test/ros/grasp_action_cancel.test DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)
+  # A hung wrist F/T driver (grasp_sim --faults freeze=wrist_ft@2.0): ROBUST and NAIVE goals end
+  # SENSOR_FAULT at the freeze (the node counts wrenches repeating the newest stamp).
+  add_rostest(test/ros/grasp_action_frozen_wrist.test
+    DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)
   # grasp_client box2 optimal in lockstep succeeds, twice with the same result.
   add_rostest(test/ros/grasp_full_stack.test
     DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node grasp_client)
