@@ -85,6 +85,9 @@ const char* const kUsage =
     "                               (repeatable; applied after --controller-config)\n"
     "  --no-plots                   do not call scripts/plot_results.py\n"
     "  --trace                      print every controller phase change (use with --jobs 1)\n"
+    "  --trace-period S             with --trace: also one line of state every S s of sim time\n"
+    "                               (ground truth, joints, the controller's estimates)\n"
+    "  --only-trial K               run only trial K (0-based) of each cell\n"
     "  --transport inprocess        the default and, for now, the only transport\n"
     "  --faults SPEC                sensor faults between the sim and the controller, seeded\n"
     "                               per trial (docs/fault_injection.md), e.g.\n"
@@ -108,6 +111,8 @@ struct Options {
   uint64_t seed = 1;
   int jobs = 1;
   bool trace = false;
+  double trace_period_s = 0.0;
+  int only_trial = -1;
   std::string out_dir;
   std::string objects_file;
   std::string controller_config_file;
@@ -158,6 +163,7 @@ long long parseInt(const std::string& s, const std::string& option, long long mi
 
 /// --faults: set while parsing, before any worker is forked (sim/faults.h).
 rgs::FaultSpec g_faults;
+double g_trace_period_s = 0.0;  ///< --trace-period
 
 Options parseArgs(int argc, char** argv) {
   Options o;
@@ -248,6 +254,11 @@ Options parseArgs(int argc, char** argv) {
       o.settings.push_back(next());
     } else if (arg == "--trace") {
       o.trace = true;
+    } else if (arg == "--trace-period") {
+      o.trace_period_s = parseReal(next(), arg, 0.0, 1000.0);
+      g_trace_period_s = o.trace_period_s;
+    } else if (arg == "--only-trial") {
+      o.only_trial = static_cast<int>(parseInt(next(), arg, 0, 100000));
     } else {
       usageError("unknown option '" + arg + "'");
     }
@@ -268,6 +279,7 @@ rgb::TrialResult runJob(const Job& job, uint64_t bench_seed, bool trace) {
   rgb::RunnerConfig config;
   config.controllers = g_controllers;
   if (trace) config.trace = stderr;
+  config.trace_period_s = g_trace_period_s;
   config.faults = g_faults;
   try {
     const rgs::TrialSetup setup = rgs::makeTrial(*job.object, *job.condition, job.controller, seed,
@@ -674,7 +686,8 @@ int main(int argc, char** argv) {
         continue;
       }
       for (auto ctl : opt.controllers)
-        for (int t = 0, n = cellTrials(*o, *c, ctl); t < n; ++t) all_jobs.push_back({o, c, ctl, t});
+        for (int t = 0, n = cellTrials(*o, *c, ctl); t < n; ++t)
+          if (opt.only_trial < 0 || t == opt.only_trial) all_jobs.push_back({o, c, ctl, t});
     }
   }
   for (const auto& s : skipped) std::printf("skipped (not applicable): %s\n", s.c_str());

@@ -144,12 +144,59 @@ TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const Runner
     }
     bool timed_out = false;
     std::string traced_phase;
+    double next_sample_s = 0.0;
+    HandStateSample last_hand;
+    // One line of state, for diagnosis only (never fed back): ground truth palm and object
+    // position (m), object tilt from vertical, object and palm yaw (deg); per finger proximal /
+    // distal angle (deg, b = TorqueSwitch broken away, s = motor stalled) and the spread; what
+    // the controller estimates: tared wrist force (N, sensor frame) and fingertip forces (ff);
+    // true pad-object normal forces, the number of contacts and each fingertip's height (from
+    // the true palm pose and the joint angles).
+    auto traceState = [&](double t) {
+      const sim::GroundTruth g = world.groundTruth();
+      const GraspStatus& st = controller->status();
+      const Eigen::Vector3d op = g.world_T_object.position_m, pp = g.world_T_palm.position_m;
+      const Eigen::Vector3d oz = g.world_T_object.orientation * Eigen::Vector3d::UnitZ();
+      const Eigen::Vector3d ox = g.world_T_object.orientation * Eigen::Vector3d::UnitX();
+      std::fprintf(config.trace,
+                   "    t=%7.3f %-14s palm %+.4f %+.4f %+.4f obj %+.4f %+.4f %+.4f tilt %5.1f "
+                   "yaw %+6.1f pyaw %+6.1f | q",
+                   t, st.phase.c_str(), pp.x(), pp.y(), pp.z(), op.x(), op.y(), op.z(),
+                   std::acos(std::clamp(oz.z(), -1.0, 1.0)) * 180.0 / M_PI,
+                   std::atan2(ox.y(), ox.x()) * 180.0 / M_PI,
+                   std::atan2((g.world_T_palm.orientation * Eigen::Vector3d::UnitX()).y(),
+                              (g.world_T_palm.orientation * Eigen::Vector3d::UnitX()).x()) *
+                       180.0 / M_PI);
+      for (const FingerState& f : last_hand.fingers)
+        std::fprintf(config.trace, " %5.1f/%4.1f%s%s", f.proximal_rad * 180.0 / M_PI,
+                     f.distal_rad * 180.0 / M_PI, f.breakaway ? "b" : "", f.stalled ? "s" : "");
+      std::fprintf(config.trace, " sp %5.1f | F %+5.2f %+5.2f %+5.2f | ff",
+                   last_hand.spread_rad * 180.0 / M_PI, st.wrist_wrench.force_n.x(),
+                   st.wrist_wrench.force_n.y(), st.wrist_wrench.force_n.z());
+      for (double f : st.fingertip_force_n) std::fprintf(config.trace, " %5.2f", f);
+      std::fprintf(config.trace, " | true");
+      for (double f : g.true_fingertip_force_n) std::fprintf(config.trace, " %5.2f", f);
+      std::fprintf(config.trace, " n%d | tip z", g.num_contacts);
+      for (int f = 0; f < kNumFingers; ++f) {
+        const FingerState& fs = last_hand.fingers[f];
+        const Eigen::Vector3d tip = g.world_T_palm.toIsometry() *
+                                    hand.geometry.fingertipPosition(f, last_hand.spread_rad,
+                                                                    fs.proximal_rad, fs.distal_rad);
+        std::fprintf(config.trace, " %+.4f", tip.z());
+      }
+      std::fprintf(config.trace, "\n");
+    };
     // Without faults every step is one round with the step's own samples, as before.
     sim::FaultInjector faults(config.faults, config.sim_params.sensors, setup.seed);
     while (!controller->status().done()) {
       const sim::StepOutput s = world.step();
       const double t = world.timeS();
       observe(t);
+      if (s.hand) last_hand = *s.hand;
+      if (config.trace && config.trace_period_s > 0.0 && t >= next_sample_s) {
+        traceState(t);
+        next_sample_s = t + config.trace_period_s;
+      }
       if (config.faults.empty()) {
         SensorInputs in;
         in.wrist = s.wrist;
@@ -189,8 +236,13 @@ TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const Runner
       double z = observe(world.timeS());
       held = z >= lifted_z;
       for (int i = 0; i < steps; ++i) {
-        world.step();
+        const sim::StepOutput s = world.step();
         z = observe(world.timeS());
+        if (s.hand) last_hand = *s.hand;
+        if (config.trace && config.trace_period_s > 0.0 && world.timeS() >= next_sample_s) {
+          traceState(world.timeS());
+          next_sample_s = world.timeS() + config.trace_period_s;
+        }
         if (z < lifted_z) held = false;
       }
       r.success = held && z >= lifted_z;

@@ -33,6 +33,9 @@ struct RunnerConfig {
   /// When set, every phase change is printed here with its sim time and the object's true
   /// height (for diagnosing a trial; ground truth is only printed, never fed back).
   std::FILE* trace = nullptr;
+  /// With `trace` set and this > 0: also one line of state every trace_period_s of sim time
+  /// (palm and object ground truth, joints, what the controller estimates; printed only).
+  double trace_period_s = 0.0;
   /// The controllers' thresholds (default: their structs' defaults).
   ControllerConfigs controllers;
 
