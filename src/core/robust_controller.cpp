@@ -456,6 +456,14 @@ void RobustController::updateFingerViews() {
   }
 }
 
+bool RobustController::padGrasping(int f) const {
+  const FingerState& s = hand_.fingers[f];
+  const double pad = s.proximal_rad + s.distal_rad;
+  return fingers_[f].contact &&
+         (pad > cfg_.enclosing_pad_rad ||
+          (pad > cfg_.inward_pad_rad && push_filtered_ < cfg_.inward_max_push_n));
+}
+
 bool RobustController::allFingersStopped(double t) const {
   (void)t;
   for (int f = 0; f < kNumFingers; ++f) {
@@ -490,8 +498,15 @@ double RobustController::objectOffsetY() const {
 void RobustController::checkReflexes(double t) {
   // Adduction: with the spread left free in the cylindrical preshape, contact forces on a
   // curved object push F1/F2 apart; the paper switches to the spherical preshape.
-  if (phase_ == Phase::kClose && preshape_ == Preshape::kCylindrical &&
-      hand_cmd_.spread_mode == HandCommand::SpreadMode::kFree &&
+  // Only a pad pressing on the object's side can adduct the fingers that way: while F1 and F2
+  // still slide on a face below them (the top of an object wider than the knuckles, the
+  // table), friction drags the free spread about with no curvature behind it, and that drift
+  // is not counted (the spread is measured from where the side contact began).
+  const bool adduction_watch = phase_ == Phase::kClose && preshape_ == Preshape::kCylindrical &&
+                               hand_cmd_.spread_mode == HandCommand::SpreadMode::kFree;
+  if (adduction_watch && !padGrasping(kF1) && !padGrasping(kF2))
+    close_spread_start_rad_ = hand_.spread_rad;
+  if (adduction_watch &&
       std::abs(hand_.spread_rad - close_spread_start_rad_) > cfg_.adduction_rad) {
     ++status_.counters.reflex_adduction;
     preshape_ = Preshape::kSpherical;
@@ -756,13 +771,7 @@ void RobustController::tickClose(double t) {
   // A pad between 60 and 90 deg can also be a fingertip pressing down on the table or on a
   // rim: it counts as holding only while the wrist is not pushed back hard. Beyond 90 deg the
   // pad faces the palm: it can only be pressing on something the hand encloses.
-  auto inward = [&](int f) {
-    const FingerState& s = hand_.fingers[f];
-    const double pad = s.proximal_rad + s.distal_rad;
-    return fingers_[f].contact &&
-           (pad > cfg_.enclosing_pad_rad ||
-            (pad > cfg_.inward_pad_rad && push_filtered_ < cfg_.inward_max_push_n));
-  };
+  auto inward = [&](int f) { return padGrasping(f); };
   // A push that stays while every finger is still and the hand keeps retreating comes with
   // the hand: the object is held (e.g. by the inner links, which no sensor on the pads sees).
   const bool fingers_still = allFingersStopped(t);

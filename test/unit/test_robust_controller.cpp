@@ -1412,3 +1412,23 @@ TEST(RobustReuse, EarlyHoldCarriesNoStaleTorqueLimits) {
     }
   }
 }
+
+// ---------------------------------------------------------------------------------------------
+// 11. Grasp corrections and the lift
+
+// The adduction reflex is about the object's sides pushing F1/F2 apart. Fingers that stop with
+// their pads still facing down (40 deg: on the top face of an object wider than the knuckles,
+// or on the table) drag the free spread along by friction: that is not adduction.
+TEST(RobustReflexes, SpreadDriftWhilePadsFaceDownIsNotAdduction) {
+  Scenario s = adductionScenario();
+  s.object_rad = {{30.0 * kDeg, 30.0 * kDeg, 30.0 * kDeg}};  // pad at 30 + 10.3 deg
+  Harness h(s);
+  ASSERT_EQ(h.start(robustGoal(s)), "");
+  ASSERT_TRUE(h.runUntilPhase(Phase::kForceAdapt));
+  EXPECT_EQ(h.ctrl.status().counters.reflex_adduction, 0);
+  // The spread did drift past the threshold while it was free.
+  EXPECT_GT(h.robot.spread(), h.ctrl.config().adduction_rad);
+  for (const HandEvent& e : h.hands)
+    EXPECT_NE(e.cmd.spread_position_rad, h.ctrl.config().spherical_spread_rad) << "t=" << e.t;
+  EXPECT_TRUE(legalHistory(h.ctrl)) << join(h.phaseNames());
+}

@@ -217,6 +217,10 @@ class RobustController : public GraspController {
   void startClose(double t);
   void restartFingers(double t);
   bool allFingersStopped(double t) const;
+  /// Finger f touches with its pad turned toward the object's side (not pressing on something
+  /// below the hand): beyond enclosing_pad_rad, or beyond inward_pad_rad while the wrist is
+  /// not pushed back harder than inward_max_push_n.
+  bool padGrasping(int f) const;
   bool contactPersists(double t);
   Eigen::Vector3d padPoint(int finger) const;  ///< contact point on a pad, hand frame
   double graspWidth() const;
