@@ -916,7 +916,14 @@ void RobustController::afterClose(double t) {
   if (preshape_ == Preshape::kCylindrical && !z_done_) {
     const Eigen::Vector3d p1 = padPoint(kF1), p2 = padPoint(kF2);
     const double psi = std::atan2(p1.y() - p2.y(), p1.x() - p2.x());
-    if (fingers_[kF1].contact && fingers_[kF2].contact && std::abs(psi) > cfg_.z_aligned_rad &&
+    // The extensions tell the object's yaw only when F1 and F2 stopped on its sides. A close
+    // that ends with the wrist still pushed back along the approach axis (more than the close
+    // itself may end with) has a finger standing on something below, such as the table, and
+    // where it stopped says nothing about the object's face.
+    const bool pushed_back =
+        push_filtered_ >= cfg_.retreat_allowed_push_n + cfg_.settle_push_margin_n;
+    if (fingers_[kF1].contact && fingers_[kF2].contact && !pushed_back &&
+        std::abs(psi) > cfg_.z_aligned_rad &&
         status_.counters.z_alignment_corrections < cfg_.max_z_corrections) {
       enter(Phase::kAlignZ, t);
       ++status_.counters.z_alignment_corrections;

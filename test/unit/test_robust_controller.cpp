@@ -118,6 +118,12 @@ struct Scenario {
   /// presses (strain gauge and tactile see it). False: the inner link presses, which neither
   /// sensor sees.
   bool breakaway_on_contact = true;
+  /// True: the load sits on the bare fingertip beyond the tactile grid (as a tip standing on
+  /// the table does): the strain gauge sees it, the tactile array reads nothing.
+  bool tip_only_contact = false;
+  /// While every finger touches, the wrist is pushed back this much more (N): fingertips
+  /// standing on the table under the hand.
+  double touching_push_n = 0.0;
   double max_finger_force_n = 40.0;  ///< the fake's physical cap on a finger's squeeze
   /// While the spread is free and a finger touches, the contact drives F1/F2 apart this much.
   double adduction_drift_rad = 0.0;
@@ -221,9 +227,10 @@ class FakeRobot {
         tf.pressure_kpa[f].assign(kTactileRows * kTactileCols, 0.0f);
         // normalForceN = sum(kPa) * 1e3 * pitch^2: spread the force over a 3 x 2 patch.
         const double cell_kpa = padForce(f) / (6.0 * 1e3 * kTactilePitchM * kTactilePitchM);
-        for (int r = s_.contact_row - 1; r <= s_.contact_row + 1; ++r)
-          for (int c = 2; c <= 3; ++c)
-            tf.pressure_kpa[f][r * kTactileCols + c] = static_cast<float>(cell_kpa);
+        if (!s_.tip_only_contact)
+          for (int r = s_.contact_row - 1; r <= s_.contact_row + 1; ++r)
+            for (int c = 2; c <= 3; ++c)
+              tf.pressure_kpa[f][r * kTactileCols + c] = static_cast<float>(cell_kpa);
         if (s_.pressure_noise_kpa > 0)
           for (float& p : tf.pressure_kpa[f])
             p = static_cast<float>(std::max(0.0, p + noise(s_.pressure_noise_kpa)));
@@ -335,6 +342,7 @@ class FakeRobot {
       pen = top_z_ - palm_z;
     }
     push_ = pen > 0 ? s_.palm_stiffness_n_m * pen : 0.0;
+    if (touching == 3) push_ += s_.touching_push_n;
     lever_now_ = s_.lever_m(tiltAboutHandY(s_.start_pose, palm_));
   }
 
@@ -1431,4 +1439,53 @@ TEST(RobustReflexes, SpreadDriftWhilePadsFaceDownIsNotAdduction) {
   for (const HandEvent& e : h.hands)
     EXPECT_NE(e.cmd.spread_position_rad, h.ctrl.config().spherical_spread_rad) << "t=" << e.t;
   EXPECT_TRUE(legalHistory(h.ctrl)) << join(h.phaseNames());
+}
+
+// Z alignment (paper II-B.1) turns the hand by the F1/F2 extension difference, whether the
+// contacts are on the pads or on the bare tips; but not when the close ends with the wrist still
+// pushed back: then a finger stands on something below the hand (the table), and where it
+// stopped says nothing about the object's face.
+TEST(RobustAlignZ, TurnsByTheExtensionDifferenceUnlessTheFingersStandOnSomethingBelow) {
+  struct Case {
+    const char* name;
+    bool tip_only;
+    double touching_push_n;
+    int expected_corrections;
+  };
+  const Case cases[] = {{"pad contacts", false, 0.0, 1},
+                        {"tip-only contacts", true, 0.0, 1},
+                        {"wrist pushed back 3 N", false, 3.0, 0}};
+  for (const Case& c : cases) {
+    Scenario s;
+    s.object_rad = {{55.0 * kDeg, 65.0 * kDeg, 60.0 * kDeg}};
+    s.tip_only_contact = c.tip_only;
+    s.touching_push_n = c.touching_push_n;
+    Harness h(s);
+    // After the first turn the face is square to F1/F2.
+    h.per_tick.push_back([](Harness& hh) {
+      if (hh.ctrl.status().counters.z_alignment_corrections > 0)
+        hh.robot.scenario().object_rad[rgp::kF1] = hh.robot.scenario().object_rad[rgp::kF2];
+    });
+    ASSERT_EQ(h.start(robustGoal(s)), "") << c.name;
+    ASSERT_TRUE(h.runUntilPhase(Phase::kForceAdapt)) << c.name << ": " << join(h.phaseNames());
+    EXPECT_TRUE(legalHistory(h.ctrl)) << c.name;
+    EXPECT_EQ(h.ctrl.status().counters.z_alignment_corrections, c.expected_corrections)
+        << c.name;
+    ASSERT_EQ(h.count(Phase::kAlignZ), c.expected_corrections) << c.name;
+    const Eigen::Quaterniond turn = relativeRotation(h.goal.start_pose, h.robot.palm());
+    const Eigen::AngleAxisd aa(turn);
+    if (c.expected_corrections == 0) {
+      EXPECT_NEAR(aa.angle(), 0.0, 1e-9) << c.name;
+      continue;
+    }
+    // The palm turned about its own Z, by the angle between the two pad points.
+    const rgp::HandGeometry g;
+    const double q1 = 55.0 * kDeg, q2 = 65.0 * kDeg, k = g.distal_coupling_ratio;
+    const double lever = c.tip_only ? g.distal_length_m - 0.003 : 0.0307;
+    const Eigen::Vector3d p1 = g.distalPadPoint(rgp::kF1, 0.0, q1, k * q1, lever);
+    const Eigen::Vector3d p2 = g.distalPadPoint(rgp::kF2, 0.0, q2, k * q2, lever);
+    const double psi = std::atan2(p1.y() - p2.y(), p1.x() - p2.x());
+    EXPECT_NEAR(std::abs(aa.angle()), std::abs(psi), 0.5 * kDeg) << c.name;
+    EXPECT_NEAR(std::abs(aa.axis().z()), 1.0, 1e-6) << c.name;
+  }
 }
