@@ -58,6 +58,7 @@ robust:
   force_step_nm: 0.05
   force_step_period_s: 0.04
   force_reached_fraction: 0.9
+  lift_closing_margin_rad: 0.03490658503988659
   min_lifted_weight_n: 0.3
   evaluate_time_s: 0.4
   evaluate_probe_m: 0.005

@@ -79,6 +79,7 @@ std::string RobustConfig::validate() const {
       {"force_step_nm", force_step_nm, 1e-4, 1.0},
       {"force_step_period_s", force_step_period_s, 1e-3, 1.0},
       {"force_reached_fraction", force_reached_fraction, 0.1, 1.0},
+      {"lift_closing_margin_rad", lift_closing_margin_rad, 0.0, geometry.proximal_max_rad},
       {"min_lifted_weight_n", min_lifted_weight_n, 0.0, 100.0},
       {"evaluate_time_s", evaluate_time_s, 1e-3, 10.0},
       {"adduction_rad", adduction_rad, 1e-3, 1.0},
@@ -318,6 +319,23 @@ double RobustController::contactLeverForCap(int f) const {
 double RobustController::forceCapTorque(int f) const {
   return std::min(cfg_.hand_max_torque_nm, goal_.max_finger_force_n * contactLeverForCap(f) *
                                                cfg_.geometry.distal_drive_ratio);
+}
+
+double RobustController::liftFingerTarget(int f) const {
+  const HandGeometry& g = cfg_.geometry;
+  const FingerState& s = hand_.fingers[f];
+  const double margin = cfg_.lift_closing_margin_rad;
+  // The motor's position is in proximal units. Before breakaway it drives the proximal joint;
+  // after it, the travel beyond the lock point (where the proximal link stopped) drives the
+  // distal link alone, distal_drive_ratio times as far, from where the coupling left it.
+  double target = s.proximal_rad + margin;
+  if (s.breakaway)
+    target = s.proximal_rad +
+             std::max(0.0, s.distal_rad + margin - g.distal_coupling_ratio * s.proximal_rad) /
+                 g.distal_drive_ratio;
+  // A garbled reading must not become a garbled command: then close as far as the hand goes.
+  if (!std::isfinite(target)) return g.proximal_max_rad;
+  return std::clamp(target, g.proximal_min_rad, g.proximal_max_rad);
 }
 
 void RobustController::notePeakForce(int f, double torque_nm) {
@@ -1060,6 +1078,12 @@ void RobustController::tickForceAdapt(double t) {
   hand_cmd_ = c;
   hand_cmd_dirty_ = true;
   if (all_done && t - phase_start_s_ > 0.3) {
+    // For the lift each finger keeps its torque but may close only lift_closing_margin_rad
+    // further. Left to close to the end of its range, a broken-away distal link keeps turning
+    // whenever the contact gives a little (the object tilting as it leaves the table), which
+    // rolls the contact toward the fingertip and off the object; a small margin still lets the
+    // pad follow the object settling into the grasp under its weight.
+    for (int f = 0; f < kNumFingers; ++f) hand_cmd_.finger_position_rad[f] = liftFingerTarget(f);
     Pose up = commanded_;
     up.position_m.z() += cfg_.lift_height_m;
     moveTo(up, t, cfg_.lift_speed_m_s);

@@ -1489,3 +1489,52 @@ TEST(RobustAlignZ, TurnsByTheExtensionDifferenceUnlessTheFingersStandOnSomething
     EXPECT_NEAR(std::abs(aa.axis().z()), 1.0, 1e-6) << c.name;
   }
 }
+
+// For the lift each finger keeps its torque but may close only lift_closing_margin_rad further
+// than where force adaptation left it (its distal link once broken away): a finger driven to
+// the end of its range keeps closing whenever the contact gives a little and rolls its contact
+// off the object. A margin as large as the joint range gives the old command back.
+TEST(RobustLift, FingersMayCloseOnlyTheMarginFurtherDuringTheLift) {
+  const rgp::HandGeometry g;
+  for (double margin_deg : {2.0, 140.0}) {
+    Scenario s;  // the fake's fingers break away on contact at 60 deg (distal coupled: 20.6)
+    RobustConfig cfg;
+    cfg.lift_closing_margin_rad = margin_deg * kDeg;
+    Harness h(s, cfg);
+    ASSERT_EQ(h.start(robustGoal(s)), "") << margin_deg;
+    ASSERT_TRUE(h.runToEnd()) << margin_deg;
+    EXPECT_TRUE(legalHistory(h.ctrl)) << margin_deg;
+    EXPECT_EQ(h.ctrl.status().outcome, Outcome::kSucceeded)
+        << margin_deg << ": " << h.ctrl.status().message;
+    const double q = 60.0 * kDeg, qd = g.distal_coupling_ratio * q;
+    const double expected =
+        std::min(g.proximal_max_rad, q + margin_deg * kDeg / g.distal_drive_ratio);
+    int lift_commands = 0;
+    for (const HandEvent& e : h.hands) {
+      if (e.phase != Phase::kLift && e.phase != Phase::kEvaluate && e.phase != Phase::kDone)
+        continue;
+      ++lift_commands;
+      for (int f = 0; f < 3; ++f) {
+        EXPECT_EQ(e.cmd.finger_mode[f], HandCommand::FingerMode::kPosition) << margin_deg;
+        EXPECT_NEAR(e.cmd.finger_position_rad[f], expected, 1e-9) << margin_deg << " finger " << f;
+        EXPECT_GT(e.cmd.finger_torque_limit_nm[f], 0.0) << margin_deg;
+      }
+    }
+    EXPECT_GE(lift_commands, 1) << margin_deg << ": the lift starts with a hand command";
+    // The distal target that command gives after breakaway: margin beyond the distal angle.
+    if (margin_deg < 10.0) {
+      EXPECT_NEAR(qd + (expected - q) * g.distal_drive_ratio, qd + margin_deg * kDeg, 1e-9);
+    }
+  }
+  // Garbled joint readings at the lift's start do not become a non-finite command.
+  Scenario s;
+  Harness h(s);
+  h.in_filter = [&h](SensorInputs& in) {
+    if (in.hand && h.ctrl.phase() == Phase::kForceAdapt)
+      in.hand->fingers[rgp::kF2].proximal_rad = std::numeric_limits<double>::quiet_NaN();
+  };
+  ASSERT_EQ(h.start(robustGoal(s)), "");
+  h.runToEnd();
+  for (const HandEvent& e : h.hands)
+    for (int f = 0; f < 3; ++f) EXPECT_TRUE(std::isfinite(e.cmd.finger_position_rad[f])) << f;
+}

@@ -48,6 +48,7 @@
   X(force_step_nm) \
   X(force_step_period_s) \
   X(force_reached_fraction) \
+  X(lift_closing_margin_rad) \
   X(min_lifted_weight_n) \
   X(evaluate_time_s) \
   X(evaluate_probe_m) \

@@ -105,6 +105,11 @@ struct RobustConfig {
   double force_step_nm = 0.05;
   double force_step_period_s = 0.04;
   double force_reached_fraction = 0.9;
+  /// During the lift (and after) a finger keeps its torque limit but may close only this much
+  /// further than where force adaptation left it (of the joint its motor drives: the distal
+  /// link once broken away). Measured on cylinder4, paper protocol seed 1 (36 trials): 2 deg
+  /// 35, 5 deg 34, 10 deg 33, 20 deg 30, 140 deg (the whole range: the previous behaviour) 31.
+  double lift_closing_margin_rad = 2.0 * M_PI / 180.0;
 
   // Lift evaluation
   double min_lifted_weight_n = 0.3;  ///< the wrist must carry at least this much more
@@ -211,6 +216,8 @@ class RobustController : public GraspController {
   double contactLeverForCap(int f) const;
   /// The torque limit that gives the goal's force at finger f's contact, capped by the hand.
   double forceCapTorque(int f) const;
+  /// Finger f's position command for the lift: lift_closing_margin_rad beyond where it is.
+  double liftFingerTarget(int f) const;
   void notePeakForce(int f, double torque_nm);
   void startRegrasp(RegraspReason why, const Pose& reposition, double t);
   void afterClose(double t);
