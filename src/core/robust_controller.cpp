@@ -79,6 +79,7 @@ std::string RobustConfig::validate() const {
       {"force_step_nm", force_step_nm, 1e-4, 1.0},
       {"force_step_period_s", force_step_period_s, 1e-3, 1.0},
       {"force_reached_fraction", force_reached_fraction, 0.1, 1.0},
+      {"lift_closing_margin_rad", lift_closing_margin_rad, 0.0, geometry.proximal_max_rad},
       {"min_lifted_weight_n", min_lifted_weight_n, 0.0, 100.0},
       {"evaluate_time_s", evaluate_time_s, 1e-3, 10.0},
       {"adduction_rad", adduction_rad, 1e-3, 1.0},
@@ -320,6 +321,23 @@ double RobustController::forceCapTorque(int f) const {
                                                cfg_.geometry.distal_drive_ratio);
 }
 
+double RobustController::liftFingerTarget(int f) const {
+  const HandGeometry& g = cfg_.geometry;
+  const FingerState& s = hand_.fingers[f];
+  const double margin = cfg_.lift_closing_margin_rad;
+  // The motor's position is in proximal units. Before breakaway it drives the proximal joint;
+  // after it, the travel beyond the lock point (where the proximal link stopped) drives the
+  // distal link alone, distal_drive_ratio times as far, from where the coupling left it.
+  double target = s.proximal_rad + margin;
+  if (s.breakaway)
+    target = s.proximal_rad +
+             std::max(0.0, s.distal_rad + margin - g.distal_coupling_ratio * s.proximal_rad) /
+                 g.distal_drive_ratio;
+  // A garbled reading must not become a garbled command: then close as far as the hand goes.
+  if (!std::isfinite(target)) return g.proximal_max_rad;
+  return std::clamp(target, g.proximal_min_rad, g.proximal_max_rad);
+}
+
 void RobustController::notePeakForce(int f, double torque_nm) {
   status_.peak_commanded_force_n =
       std::max(status_.peak_commanded_force_n,
@@ -470,6 +488,14 @@ void RobustController::updateFingerViews() {
   }
 }
 
+bool RobustController::padGrasping(int f) const {
+  const FingerState& s = hand_.fingers[f];
+  const double pad = s.proximal_rad + s.distal_rad;
+  return fingers_[f].contact &&
+         (pad > cfg_.enclosing_pad_rad ||
+          (pad > cfg_.inward_pad_rad && push_filtered_ < cfg_.inward_max_push_n));
+}
+
 bool RobustController::allFingersStopped(double t) const {
   (void)t;
   for (int f = 0; f < kNumFingers; ++f) {
@@ -504,8 +530,15 @@ double RobustController::objectOffsetY() const {
 void RobustController::checkReflexes(double t) {
   // Adduction: with the spread left free in the cylindrical preshape, contact forces on a
   // curved object push F1/F2 apart; the paper switches to the spherical preshape.
-  if (phase_ == Phase::kClose && preshape_ == Preshape::kCylindrical &&
-      hand_cmd_.spread_mode == HandCommand::SpreadMode::kFree &&
+  // Only a pad pressing on the object's side can adduct the fingers that way: while F1 and F2
+  // still slide on a face below them (the top of an object wider than the knuckles, the
+  // table), friction drags the free spread about with no curvature behind it, and that drift
+  // is not counted (the spread is measured from where the side contact began).
+  const bool adduction_watch = phase_ == Phase::kClose && preshape_ == Preshape::kCylindrical &&
+                               hand_cmd_.spread_mode == HandCommand::SpreadMode::kFree;
+  if (adduction_watch && !padGrasping(kF1) && !padGrasping(kF2))
+    close_spread_start_rad_ = hand_.spread_rad;
+  if (adduction_watch &&
       std::abs(hand_.spread_rad - close_spread_start_rad_) > cfg_.adduction_rad) {
     ++status_.counters.reflex_adduction;
     preshape_ = Preshape::kSpherical;
@@ -770,13 +803,7 @@ void RobustController::tickClose(double t) {
   // A pad between 60 and 90 deg can also be a fingertip pressing down on the table or on a
   // rim: it counts as holding only while the wrist is not pushed back hard. Beyond 90 deg the
   // pad faces the palm: it can only be pressing on something the hand encloses.
-  auto inward = [&](int f) {
-    const FingerState& s = hand_.fingers[f];
-    const double pad = s.proximal_rad + s.distal_rad;
-    return fingers_[f].contact &&
-           (pad > cfg_.enclosing_pad_rad ||
-            (pad > cfg_.inward_pad_rad && push_filtered_ < cfg_.inward_max_push_n));
-  };
+  auto inward = [&](int f) { return padGrasping(f); };
   // A push that stays while every finger is still and the hand keeps retreating comes with
   // the hand: the object is held (e.g. by the inner links, which no sensor on the pads sees).
   const bool fingers_still = allFingersStopped(t);
@@ -921,7 +948,14 @@ void RobustController::afterClose(double t) {
   if (preshape_ == Preshape::kCylindrical && !z_done_) {
     const Eigen::Vector3d p1 = padPoint(kF1), p2 = padPoint(kF2);
     const double psi = std::atan2(p1.y() - p2.y(), p1.x() - p2.x());
-    if (fingers_[kF1].contact && fingers_[kF2].contact && std::abs(psi) > cfg_.z_aligned_rad &&
+    // The extensions tell the object's yaw only when F1 and F2 stopped on its sides. A close
+    // that ends with the wrist still pushed back along the approach axis (more than the close
+    // itself may end with) has a finger standing on something below, such as the table, and
+    // where it stopped says nothing about the object's face.
+    const bool pushed_back =
+        push_filtered_ >= cfg_.retreat_allowed_push_n + cfg_.settle_push_margin_n;
+    if (fingers_[kF1].contact && fingers_[kF2].contact && !pushed_back &&
+        std::abs(psi) > cfg_.z_aligned_rad &&
         status_.counters.z_alignment_corrections < cfg_.max_z_corrections) {
       enter(Phase::kAlignZ, t);
       ++status_.counters.z_alignment_corrections;
@@ -1058,6 +1092,12 @@ void RobustController::tickForceAdapt(double t) {
   hand_cmd_ = c;
   hand_cmd_dirty_ = true;
   if (all_done && t - phase_start_s_ > 0.3) {
+    // For the lift each finger keeps its torque but may close only lift_closing_margin_rad
+    // further. Left to close to the end of its range, a broken-away distal link keeps turning
+    // whenever the contact gives a little (the object tilting as it leaves the table), which
+    // rolls the contact toward the fingertip and off the object; a small margin still lets the
+    // pad follow the object settling into the grasp under its weight.
+    for (int f = 0; f < kNumFingers; ++f) hand_cmd_.finger_position_rad[f] = liftFingerTarget(f);
     Pose up = commanded_;
     up.position_m.z() += cfg_.lift_height_m;
     moveTo(up, t, cfg_.lift_speed_m_s);
