@@ -17,7 +17,6 @@
 #include <cinttypes>
 #include <cstdio>
 #include <cstdlib>
-#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -121,9 +120,6 @@ void onWrench(const geometry_msgs::WrenchStamped::ConstPtr& m) {
   g_last_stamp = m->header.stamp.toSec();
 }
 
-bool waitFor(const std::function<bool()>& cond, double wall_s) {
-  return rgb::waitForWall(cond, wall_s);
-}
 
 const char* outcomeName(uint8_t o) { return rgp::toString(static_cast<rgp::Outcome>(o)); }
 
@@ -190,14 +186,15 @@ int main(int argc, char** argv) {
               setup.applied_translation_m.x(), setup.applied_translation_m.y(),
               setup.applied_translation_m.z());
 
-  if (!waitFor([] { return g_last_stamp.load() >= 0.0; }, 30.0)) {
+  if (!rgb::waitForWall([] { return g_last_stamp.load() >= 0.0; }, 30.0)) {
     std::fprintf(stderr, "grasp_client: no %s after 30 s: is the simulator running?\n",
                  rio::kWristWrenchTopic);
     return 1;
   }
   // Only to see that the sim runs: the 1 kHz wrench would wake this process on every step.
   sub.shutdown();
-  if (!ac.waitForServer(ros::Duration(0)) && !waitFor([&] { return ac.isServerConnected(); }, 30.0)) {
+  if (!ac.waitForServer(ros::Duration(0)) &&
+      !rgb::waitForWall([&] { return ac.isServerConnected(); }, 30.0)) {
     std::fprintf(stderr, "grasp_client: no action server on %s after 30 s\n",
                  rio::kGraspActionName);
     return 1;
@@ -244,8 +241,8 @@ int main(int argc, char** argv) {
       });
   if (opt.reset) {
     // The server starts an accepted goal at its next tick: the first state after RESUME.
-    if (!waitFor([&] { return ac.getState() != actionlib::SimpleClientGoalState::PENDING; },
-                 30.0)) {
+    if (!rgb::waitForWall(
+            [&] { return ac.getState() != actionlib::SimpleClientGoalState::PENDING; }, 30.0)) {
       std::fprintf(stderr, "grasp_client: the server did not accept the goal within 30 s\n");
       ac.cancelGoal();
       return 1;
@@ -256,11 +253,11 @@ int main(int argc, char** argv) {
   }
   const ros::WallTime wall_start = ros::WallTime::now();
   if (!ac.waitForResult(ros::Duration(0)) &&
-      !waitFor([&] { return ac.getState().isDone(); }, opt.wall_timeout)) {
+      !rgb::waitForWall([&] { return ac.getState().isDone(); }, opt.wall_timeout)) {
     std::fprintf(stderr, "grasp_client: no result after %.0f s of wall time; canceling\n",
                  opt.wall_timeout);
     ac.cancelGoal();
-    waitFor([&] { return ac.getState().isDone(); }, 5.0);
+    rgb::waitForWall([&] { return ac.getState().isDone(); }, 5.0);
     return 1;
   }
   const double wall_s = (ros::WallTime::now() - wall_start).toSec();
