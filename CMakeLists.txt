@@ -252,6 +252,9 @@ if(CATKIN_ENABLE_TESTING)
     RGP_URDF_PATH="${CMAKE_CURRENT_SOURCE_DIR}/urdf/hand.urdf")
   catkin_add_gtest(test_stream_monitor test/unit/test_stream_monitor.cpp)
   target_link_libraries(test_stream_monitor ${PROJECT_NAME}_ros ${GTEST_MAIN_LIBRARIES})
+  # Late samples and resets: lcm_bridge's /clock and the node's reset rule (ros/sim_time_order.h).
+  catkin_add_gtest(test_sim_time_order test/unit/test_sim_time_order.cpp)
+  target_link_libraries(test_sim_time_order ${PROJECT_NAME}_ros ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_goal_validation test/unit/test_goal_validation.cpp)
   target_link_libraries(test_goal_validation ${PROJECT_NAME}_ros ${GTEST_MAIN_LIBRARIES})
   # The fuzz_goal target (fuzz/, normally built with clang + libFuzzer) replaying its seeds and
@@ -281,6 +284,10 @@ if(CATKIN_ENABLE_TESTING)
   # A hung wrist F/T driver (grasp_sim --faults freeze=wrist_ft@2.0): ROBUST and NAIVE goals end
   # SENSOR_FAULT at the freeze (the node counts wrenches repeating the newest stamp).
   add_rostest(test/ros/grasp_action_frozen_wrist.test
+    DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)
+  # Reordered, duplicated and delayed sensor messages (grasp_sim --faults): dropped and counted
+  # by the node, not taken for a reset; a RESET while a goal runs still ends it ABORTED.
+  add_rostest(test/ros/grasp_action_late_wrist.test
     DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)
   # grasp_client box2 optimal in lockstep succeeds, twice with the same result.
   add_rostest(test/ros/grasp_full_stack.test

@@ -415,6 +415,10 @@ struct SimServer::Impl {
     hand_states_since_lockstep = 0;
     steps_since_lockstep = 0;
     ++reset_epoch;
+    // Sim time went back: say so at once, before any sensor sample of the new scene (same LCM
+    // stream, in order), so that lcm_bridge sends /clock back before it forwards one of them
+    // (its SimClock goes back only with SIM_STATE; a sensor stamp may be late).
+    publishSimState(*lcm, *world, status(), &stats);
   }
 
   // ---- LCM pumping ----

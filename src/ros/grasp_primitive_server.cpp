@@ -10,6 +10,7 @@
 
 #include <actionlib/server/simple_action_server.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
 #include <std_msgs/Bool.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -17,6 +18,7 @@
 #include "robust_grasp_primitive/ros/conversions.h"
 #include "robust_grasp_primitive/ros/goal_validation.h"
 #include "robust_grasp_primitive/ros/lcm_bridge.h"
+#include "robust_grasp_primitive/ros/sim_time_order.h"
 
 #include "grasp_primitive_params.def.h"
 
@@ -55,6 +57,13 @@ constexpr size_t kMaxQueuedStatuses = 100;
 /// hand/status this many hand periods behind hand/joint_states: it stopped (the bridge was
 /// replaced by an older one?); ticks no longer wait for it.
 constexpr double kStatusStoppedPeriods = 20.0;
+/// Samples dropped as late kept per stream for a reset that /clock reports after them
+/// (sim_time_order.h): 0.1 s of the wrench, more than of the slower streams.
+constexpr size_t kLateSamplesKept = 100;
+
+enum LateStream : int { kLateWrench = 0, kLateJoints, kLateStatus, kLateTactile, kNumLateStreams };
+constexpr const char* kLateStreamTopics[kNumLateStreams] = {kWristWrenchTopic, kJointStatesTopic,
+                                                            kHandStatusTopic, kTactileTopic};
 
 bool finite(double v) { return std::isfinite(v); }
 
@@ -243,6 +252,9 @@ struct GraspPrimitiveServer::Impl {
     tactile_sub = nh.subscribe(kTactileTopic, kSensorSubscriberQueueSize, &Impl::onTactile, this,
                                ros::TransportHints().tcpNoDelay());
     sensors_ok_sub = nh.subscribe(kSensorsOkTopic, 1, &Impl::onSensorsOk, this);
+    // /clock goes back only on a simulator reset (lcm_bridge's SimClock): the node's sign of one.
+    clock_sub = nh.subscribe(kClockTopic, kClockQueueSize, &Impl::onClock, this,
+                             ros::TransportHints().tcpNoDelay());
     hand_pub = nh.advertise<HandCommandStamped>(kHandCommandTopic, kCommandQueueSize);
     wrist_pub = nh.advertise<WristCommandStamped>(kWristCommandTopic, kCommandQueueSize);
     watchdog = nh.createSteadyTimer(ros::WallDuration(0.01), &Impl::onWatchdog, this);
@@ -256,6 +268,8 @@ struct GraspPrimitiveServer::Impl {
 
   /// The simulator was reset: sim time restarts at 0 (DESIGN.md), with every stream's first
   /// sample one period after it. A goal accepted but not started yet survives (it starts at 0).
+  /// Called when ResetDetector says so (/clock went back, or a wrench more than kResetJumpS
+  /// behind); an older stamp alone is a late sample (dropLate).
   void onTimeJump(double t) {
     ROS_WARN("grasp_primitive: sim time went back to %.3f s (simulator reset)", t);
     last_wrist_cmd.reset();
@@ -281,11 +295,66 @@ struct GraspPrimitiveServer::Impl {
     }
   }
 
+  // ---- late samples and resets (sim_time_order.h, docs/hardening.md) ----
+  /// A sample older than the newest of its stream: a reordered or delayed message, or the new
+  /// scene's when /clock has not yet said that the sim was reset. Not used; counted, and kept
+  /// in case /clock says so after it.
+  void dropLate(LateStream stream, double t, double newest) {
+    ++late_dropped[stream];
+    ROS_WARN_THROTTLE(1.0, "grasp_primitive: %s: dropped a sample stamped %.6f s, older than the "
+                      "newest (%.6f s): late or reordered (%lld dropped so far)",
+                      kLateStreamTopics[stream], t, newest,
+                      static_cast<long long>(late_dropped[stream]));
+  }
+
+  /// After a reset at sim time t0: the samples of the new scene that arrived before the reset
+  /// was known, through the callbacks again. The hand streams first, so that the wrenches'
+  /// ticks find them.
+  void replayLate(double t0, bool wrenches) {
+    for (const auto& m : late_status.takeNewScene(t0)) onHandStatus(m);
+    for (const auto& m : late_joints.takeNewScene(t0)) onJoints(m);
+    for (const auto& m : late_tactile.takeNewScene(t0)) onTactile(m);
+    if (wrenches) {
+      for (const auto& m : late_wrenches.takeNewScene(t0)) onWrench(m);
+    } else {
+      late_wrenches.clear();
+    }
+  }
+
+  void onClock(const rosgraph_msgs::Clock::ConstPtr& msg) {
+    const double t = msg->clock.toSec();
+    switch (reset_detector.onClock(t, late_wrenches.anyNewScene(t))) {
+      case ResetDetector::Clock::kResetNow:
+        onTimeJump(t);
+        replayLate(t, true);
+        break;
+      case ResetDetector::Clock::kArmed:
+        ROS_INFO("grasp_primitive: /clock went back to %.3f s (simulator reset): the next %s "
+                 "older than %.3f s starts the new scene",
+                 t, kWristWrenchTopic, reset_detector.newest());
+        break;
+      case ResetDetector::Clock::kNothing:
+        break;
+    }
+  }
+
   // ---- sensor callbacks ----
   void onWrench(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
     const WristFtSample w = FromRos(*msg);
-    const double last = wrench_queue.empty() ? now_s : wrench_queue.back().time_s;
-    if (have_time && w.time_s < last - kTimeJumpS) onTimeJump(w.time_s);
+    const double newest = reset_detector.newest();
+    switch (reset_detector.onWrench(w.time_s)) {
+      case ResetDetector::Wrench::kLate:
+        dropLate(kLateWrench, w.time_s, newest);
+        late_wrenches.push(w.time_s, msg);
+        return;
+      case ResetDetector::Wrench::kReset:
+        onTimeJump(w.time_s);
+        replayLate(w.time_s, false);
+        break;
+      case ResetDetector::Wrench::kTake:
+        late_wrenches.clear();
+        break;
+    }
     noteWristStamp(w.time_s);
     wrench_queue.push_back(w);
     drain();
@@ -403,9 +472,12 @@ struct GraspPrimitiveServer::Impl {
       ROS_WARN_THROTTLE(1.0, "grasp_primitive: dropped hand/joint_states: %s", err.c_str());
       return;
     }
-    if (have_hand_stamp && h.time_s < last_hand_stamp_s - kTimeJumpS && have_time &&
-        h.time_s < now_s - kTimeJumpS)
-      onTimeJump(h.time_s);
+    if (have_hand_stamp && h.time_s < last_hand_stamp_s - kTimeJumpS) {
+      dropLate(kLateJoints, h.time_s, last_hand_stamp_s);
+      late_joints.push(h.time_s, msg);
+      return;
+    }
+    late_joints.clear();
     last_hand_stamp_s = h.time_s;
     have_hand_stamp = true;
     if (!status_seen && joint_states_without_status < kJointStatesBeforeNoStatusWarning &&
@@ -415,9 +487,6 @@ struct GraspPrimitiveServer::Impl {
                "driven",
                kHandStatusTopic, kJointStatesBeforeNoStatusWarning, kJointStatesTopic);
     }
-    // A stamp older than the queued ones: the sim was reset; the queued ones are from before.
-    while (!hand_queue.empty() && hand_queue.back().time_s > h.time_s + kTimeJumpS)
-      hand_queue.pop_back();
     hand_queue.push_back(h);
     drain();
   }
@@ -428,9 +497,12 @@ struct GraspPrimitiveServer::Impl {
       ROS_INFO("grasp_primitive: %s arrived; the hand flags are used from now on",
                kHandStatusTopic);
     status_seen = true;
-    // A stamp older than the queued ones: the sim was reset; the queued ones are from before.
-    while (!status_queue.empty() && status_queue.back().header.stamp.toSec() > t + kTimeJumpS)
-      status_queue.pop_back();
+    if (have_status_stamp && t < last_status_stamp_s - kTimeJumpS) {
+      dropLate(kLateStatus, t, last_status_stamp_s);
+      late_status.push(t, msg);
+      return;
+    }
+    late_status.clear();
     if (status_queue.size() >= kMaxQueuedStatuses) status_queue.pop_front();
     status_queue.push_back(*msg);
     last_status_stamp_s = t;
@@ -445,8 +517,12 @@ struct GraspPrimitiveServer::Impl {
       ROS_WARN_THROTTLE(1.0, "grasp_primitive: dropped hand/tactile: %s", err.c_str());
       return;
     }
-    while (!tactile_queue.empty() && tactile_queue.back().time_s > f.time_s + kTimeJumpS)
-      tactile_queue.pop_back();
+    if (have_tactile_stamp && f.time_s < last_tactile_stamp_s - kTimeJumpS) {
+      dropLate(kLateTactile, f.time_s, last_tactile_stamp_s);
+      late_tactile.push(f.time_s, msg);
+      return;
+    }
+    late_tactile.clear();
     tactile_queue.push_back(f);
     last_tactile_stamp_s = f.time_s;
     have_tactile_stamp = true;
@@ -767,7 +843,7 @@ struct GraspPrimitiveServer::Impl {
   Server server;
   tf2_ros::Buffer tf_buffer;
   tf2_ros::TransformListener tf_listener;
-  ros::Subscriber wrench_sub, joints_sub, status_sub, tactile_sub, sensors_ok_sub;
+  ros::Subscriber wrench_sub, joints_sub, status_sub, tactile_sub, sensors_ok_sub, clock_sub;
   ros::Publisher hand_pub, wrist_pub;
   ros::SteadyTimer watchdog;
 
@@ -799,6 +875,14 @@ struct GraspPrimitiveServer::Impl {
   double last_status_stamp_s = 0.0;
   std::deque<HandStatus> status_queue;
   std::deque<TactileFrame> tactile_queue;
+  /// Late samples and resets (sim_time_order.h): the rule, the samples dropped as late since
+  /// the last one taken of each stream, and how many were dropped.
+  ResetDetector reset_detector;
+  LateSamples<geometry_msgs::WrenchStamped::ConstPtr> late_wrenches{kLateSamplesKept};
+  LateSamples<sensor_msgs::JointState::ConstPtr> late_joints{kLateSamplesKept};
+  LateSamples<HandStatus::ConstPtr> late_status{kLateSamplesKept};
+  LateSamples<TactileArray::ConstPtr> late_tactile{kLateSamplesKept};
+  int64_t late_dropped[kNumLateStreams] = {0, 0, 0, 0};
 
   std::optional<WristCommandStamped> last_wrist_cmd;
   /// Lockstep, between the ticks the sim waits on: the latest hand command not yet sent, and

@@ -22,6 +22,7 @@
 #include "robust_grasp_primitive/lcm/conversions.h"
 #include "robust_grasp_primitive/lcm/subscribe.h"
 #include "robust_grasp_primitive/ros/conversions.h"
+#include "robust_grasp_primitive/ros/sim_time_order.h"
 #include "robust_grasp_primitive/ros/stream_monitor.h"
 
 namespace robust_grasp_primitive {
@@ -168,7 +169,8 @@ struct LcmBridge::Impl {
   ros::Subscriber hand_command_sub, wrist_command_sub;
   ros::ServiceServer sim_control_srv;
 
-  /// Utime of the latest sensor packet: what commands are stamped with (lockstep). -1 = none.
+  /// Sim time as /clock has it (SimClock, not the latest packet's stamp, which may be a late
+  /// or frozen one): what unstamped commands are stamped with (lockstep). -1 = none.
   std::atomic<int64_t> latest_utime{-1};
   std::atomic<int64_t> hand_commands_forwarded{0}, hand_commands_refused{0};
   std::atomic<int64_t> wrist_commands_forwarded{0}, wrist_commands_refused{0};
@@ -179,6 +181,7 @@ struct LcmBridge::Impl {
   bool sensors_ok = false;
   bool sensors_ok_published = false;
   int64_t last_clock_utime = -1;
+  SimClock sim_clock;
   int64_t last_tf_utime = -1;
   bool have_sim_state = false;
   rgp_lcm::sim_state_t last_sim_state{};
@@ -294,7 +297,13 @@ struct LcmBridge::Impl {
     return false;
   }
 
-  void noteSimTime(int64_t utime) {
+  /// Sim time from a packet's stamp. SimClock (sim_time_order.h): /clock follows the newest
+  /// stamp and goes back only when SIM_STATE does (a RESET). A late, reordered or frozen
+  /// sensor packet (grasp_sim --faults) never sends it back.
+  void noteSimTime(int64_t packet_utime, bool sim_state = false) {
+    if (!(sim_state ? sim_clock.onSimState(packet_utime) : sim_clock.onSensor(packet_utime)))
+      return;
+    const int64_t utime = sim_clock.now();
     latest_utime.store(utime, std::memory_order_relaxed);
     if (!options.publish_clock || utime == last_clock_utime) return;
     if (utime > last_clock_utime && last_clock_utime >= 0 &&
@@ -336,7 +345,7 @@ struct LcmBridge::Impl {
   void onSimState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     rgp_lcm::sim_state_t m;
     if (!decodeOrCount(rbuf, kSimState, &m)) return;
-    noteSimTime(m.utime);
+    noteSimTime(m.utime, true);
     // While paused the sim repeats SIM_STATE with the same stamp; tf2 would warn about each.
     if (tf_broadcaster && m.utime != last_tf_utime) {
       const auto transforms =

@@ -16,6 +16,12 @@ SimpleActionClient (what an outside integrator would use).
                                          arriving with its last stamp before 2.0 s): a ROBUST and
                                          a NAIVE goal, each in a RESET scene, end SENSOR_FAULT at
                                          the freeze, naming the wrist, with every finger held
+  grasp_action_test.py --suite=late_samples
+                                         grasp_sim --faults reorder/duplicate/delay on the
+                                         wrist, reorder on the hand: late samples are
+                                         dropped and counted, not taken for a reset (a goal
+                                         runs to its TIMEOUT); a RESET while a goal runs still
+                                         ends it ABORTED and the next goal runs
 """
 import itertools
 import math
@@ -30,7 +36,7 @@ import rospy
 import rostest
 from actionlib_msgs.msg import GoalID, GoalStatus
 from geometry_msgs.msg import WrenchStamped
-from rosgraph_msgs.msg import Log
+from rosgraph_msgs.msg import Clock, Log
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
 
@@ -395,6 +401,137 @@ class FrozenWrist(unittest.TestCase):
         self.expect_fault_at_freeze(g, "NAIVE")
 
 
+class LateSamples(unittest.TestCase):
+    """Reordered, duplicated and delayed wrist/wrench messages and reordered joint states
+    (grasp_action_late_wrist.test): the node drops and counts each sample stamped
+    before the newest of its stream, and takes none for a simulator reset. A real RESET (sim
+    time back to 0; /clock goes back, and only then) still ends a running goal ABORTED."""
+    GOAL_TIMEOUT_S = 3.0     # sim: the goal ends TIMEOUT in the close, long before a lift
+    RESULT_WAIT_S = 120.0    # wall
+
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("grasp_action_test", anonymous=True)
+        cls.streams = Streams()
+        cls.client = actionlib.SimpleActionClient("grasp_primitive", GraspPrimitiveAction)
+        counter = itertools.count()
+        cls.client.action_client.manager._generate_id = lambda: GoalID(
+            id="late-samples-%d-%.6f" % (next(counter), time.time()),
+            stamp=rospy.Time.from_sec(time.time()))
+        assert cls.client.wait_for_server(rospy.Duration(SERVER_WAIT_S)), "no action server"
+        rospy.wait_for_service("sim/control", SERVER_WAIT_S)
+        cls.control = rospy.ServiceProxy("sim/control", SimControl)
+        cls.lock = threading.Lock()
+        cls.logs = []
+        cls.clock = {"last": None, "back": 0}
+        rospy.Subscriber("/rosout", Log, cls._log, queue_size=1000)
+        rospy.Subscriber("/clock", Clock, cls._clock, queue_size=1000)
+
+    @classmethod
+    def _log(cls, m):
+        if m.name.endswith("grasp_primitive_node"):
+            with cls.lock:
+                cls.logs.append(m.msg)
+
+    @classmethod
+    def _clock(cls, m):
+        t = m.clock.to_sec()
+        with cls.lock:
+            if cls.clock["last"] is not None and t < cls.clock["last"]:
+                cls.clock["back"] += 1
+            cls.clock["last"] = t
+
+    def node_logs(self, text):
+        with self.lock:
+            return [m for m in self.logs if text in m]
+
+    def clock_backs(self):
+        with self.lock:
+            return self.clock["back"]
+
+    def reset(self, pause):
+        req = SimControlRequest(command=SimControlRequest.RESET)
+        req.object_name = "box2"
+        req.object_pose.position.z = 0.0175
+        req.object_pose.orientation.w = 1.0
+        req.reset_palm = True
+        req.palm_pose.position.z = 0.035 + 0.05
+        req.palm_pose.orientation.x = 1.0
+        req.seed = 1
+        if pause:
+            self.assertTrue(self.control(SimControlRequest(command=SimControlRequest.PAUSE)).success)
+        self.assertTrue(self.control(req).success)
+        if pause:
+            self.assertTrue(self.control(SimControlRequest(command=SimControlRequest.RESUME)).success)
+
+    def goal(self):
+        g = valid_goal()
+        g.timeout = self.GOAL_TIMEOUT_S
+        return g
+
+    def run_goal(self, label):
+        self.client.send_goal(self.goal())
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(self.RESULT_WAIT_S)),
+                        "%s: no result" % label)
+        return self.client.get_state(), self.client.get_result()
+
+    def test_1_late_samples_are_dropped_not_resets(self):
+        s = self.streams
+        self.assertTrue(wait_until(lambda: s.sensors_ok and s.now() > 0.05, SERVER_WAIT_S),
+                        "sensors never became ok")
+        self.assertTrue(wait_until(lambda: self.clock["last"] is not None, SERVER_WAIT_S),
+                        "no /clock")
+        backs = self.clock_backs()
+        self.reset(pause=True)
+        self.assertTrue(wait_until(lambda: 0.05 < s.now() < 1.0, SERVER_WAIT_S),
+                        "the reset scene did not start (wrench stamp %.3f s)" % s.now())
+        self.assertTrue(wait_until(lambda: self.clock_backs() == backs + 1, 5.0),
+                        "/clock went back %d times at one RESET" % (self.clock_backs() - backs))
+        resets = len(self.node_logs("simulator reset"))
+        state, r = self.run_goal("first goal")
+        self.assertEqual(r.outcome, GraspPrimitiveResult.TIMEOUT,
+                         "state %s: %s" % (state, r.message))
+        self.assertNotIn("reset", r.message)
+        self.assertAlmostEqual(r.duration, self.GOAL_TIMEOUT_S, delta=0.05)
+        self.assertEqual(len(self.node_logs("simulator reset")), resets,
+                         "the node took a late sample for a reset: %r"
+                         % self.node_logs("simulator reset")[resets:])
+        # Counted: the node said what it dropped (its warning is throttled to 1/s per stream).
+        def dropped(topic):
+            return self.node_logs("grasp_primitive: %s: dropped a sample stamped" % topic)
+        self.assertTrue(wait_until(lambda: dropped("wrist/wrench"), 5.0),
+                        "no late wrist/wrench counted")
+        self.assertTrue(dropped("hand/joint_states"), "no late hand/joint_states counted")
+        self.assertEqual(self.clock_backs(), backs + 1, "/clock went back without a RESET")
+        rospy.loginfo("late samples: %s; %s", dropped("wrist/wrench")[-1],
+                      dropped("hand/joint_states")[-1])
+
+    def test_2_a_reset_still_ends_the_running_goal(self):
+        s = self.streams
+        self.reset(pause=True)
+        self.assertTrue(wait_until(lambda: 0.05 < s.now() < 1.0, SERVER_WAIT_S),
+                        "the reset scene did not start (wrench stamp %.3f s)" % s.now())
+        backs = self.clock_backs()
+        g = self.goal()
+        g.timeout = 10.0
+        self.client.send_goal(g)
+        self.assertTrue(wait_until(lambda: s.now() > 1.0, self.RESULT_WAIT_S), "no sim time")
+        self.reset(pause=False)   # while running: wrenches of the old scene are still on their way
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(self.RESULT_WAIT_S)),
+                        "no result after the RESET")
+        r = self.client.get_result()
+        self.assertEqual(self.client.get_state(), GoalStatus.ABORTED, r.message)
+        self.assertEqual(r.outcome, GraspPrimitiveResult.ABORTED, r.message)
+        self.assertIn("simulator reset", r.message)
+        self.assertTrue(wait_until(lambda: self.clock_backs() == backs + 1, 5.0),
+                        "/clock went back %d times at one RESET" % (self.clock_backs() - backs))
+        # The node goes on in the new scene: the next goal runs to its own end.
+        state, r = self.run_goal("goal after the reset")
+        self.assertEqual(r.outcome, GraspPrimitiveResult.TIMEOUT, "state %s: %s" % (state, r.message))
+        self.assertAlmostEqual(r.duration, self.GOAL_TIMEOUT_S, delta=0.05)
+        self.assertEqual(self.clock_backs(), backs + 1, "/clock went back without a RESET")
+
+
 def run_client(seed):
     cmd = ["rosrun", PKG, "grasp_client", "--object", "box2", "--condition", "optimal",
            "--seed", str(seed), "--wall-timeout", "300"]
@@ -459,5 +596,6 @@ if __name__ == "__main__":
         if a.startswith("--suite="):
             suite = a.split("=", 1)[1]
     cls = {"invalid": InvalidGoals, "cancel": Cancel, "grasp": Grasp,
-           "nostatus": NoHandStatus, "frozen_wrist": FrozenWrist}[suite]
+           "nostatus": NoHandStatus, "frozen_wrist": FrozenWrist,
+           "late_samples": LateSamples}[suite]
     rostest.rosrun(PKG, "grasp_action_" + suite, cls, sys.argv)

@@ -341,6 +341,84 @@ TEST(SimServer, ResetRejectsAnUnknownObjectAndSwitchesToAKnownOne) {
   EXPECT_EQ(stats.malformed_commands, 0);
 }
 
+// Sim time goes back at a RESET: SIM_STATE says so before any sensor sample of the new scene,
+// so that lcm_bridge, whose /clock goes back only with SIM_STATE (a late or frozen sensor stamp
+// never sends it back), follows at once.
+TEST(SimServer, ResetPublishesSimStateBeforeAnySampleOfTheNewScene) {
+  lcm::LCM lcm("memq://");
+  struct Entry {
+    bool sim_state;
+    int64_t utime;
+    int64_t step_count;
+  };
+  struct Sequence {
+    std::mutex mutex;
+    std::vector<Entry> log;
+    void onWrist(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+      rgp_lcm::wrist_ft_t m;
+      if (!lio::decode(rbuf->data, rbuf->data_size, &m).empty()) return;
+      std::lock_guard<std::mutex> lock(mutex);
+      log.push_back({false, m.utime, -1});
+    }
+    void onSimState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+      rgp_lcm::sim_state_t m;
+      if (!lio::decode(rbuf->data, rbuf->data_size, &m).empty()) return;
+      std::lock_guard<std::mutex> lock(mutex);
+      log.push_back({true, m.utime, m.step_count});
+    }
+    std::vector<Entry> copy() {
+      std::lock_guard<std::mutex> lock(mutex);
+      return log;
+    }
+  } seq;
+  lcm::Subscription* a =
+      lio::subscribeMethod<Sequence, &Sequence::onWrist>(lcm, lio::kChannelWristFt, &seq);
+  lcm::Subscription* b =
+      lio::subscribeMethod<Sequence, &Sequence::onSimState>(lcm, lio::kChannelSimState, &seq);
+  {
+    SimServer server(testOptions(), SimParams{}, &lcm);
+    ServerRunner runner(server);
+    const auto wristCount = [&] {
+      int n = 0;
+      for (const Entry& e : seq.copy()) n += e.sim_state ? 0 : 1;
+      return n;
+    };
+    const auto deadline = Clock::now() + std::chrono::duration<double>(kEventTimeoutS);
+    while (wristCount() < 50 && Clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    ASSERT_GE(wristCount(), 50);
+    // While running (no PAUSE, which would publish SIM_STATE anyway).
+    const auto catalog = rgp::sim::ObjectCatalog::builtin();
+    publish(lcm, lio::kChannelSimCommand,
+            resetCommand("box2", rgp::sim::SimWorld::restingPose(catalog.get("box2"), 0, 0, 0)));
+    const auto newSceneWrist = [&]() -> long {
+      const std::vector<Entry> log = seq.copy();
+      int64_t last = -1;
+      for (size_t i = 0; i < log.size(); ++i) {
+        if (log[i].sim_state) continue;
+        if (last >= 0 && log[i].utime < last) return static_cast<long>(i);
+        last = log[i].utime;
+      }
+      return -1;
+    };
+    while (newSceneWrist() < 0 && Clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    const long first_new = newSceneWrist();
+    ASSERT_GE(first_new, 0) << "sim time never went back on WRIST_FT";
+    runner.stopAndJoin();
+    const std::vector<Entry> log = seq.copy();
+    EXPECT_EQ(log[first_new].utime, 1000);  // one 1 ms step after the reset
+    // Between the old scene's last WRIST_FT and the new scene's first: a SIM_STATE at 0.
+    bool reset_state = false;
+    for (long i = first_new - 1; i >= 0 && log[i].sim_state; --i)
+      reset_state = reset_state || (log[i].utime == 0 && log[i].step_count == 0);
+    EXPECT_TRUE(reset_state) << "no SIM_STATE at sim time 0 before the new scene's first "
+                                "WRIST_FT (the next one: " << log[first_new].utime << " us)";
+  }
+  lcm.unsubscribe(a);
+  lcm.unsubscribe(b);
+}
+
 TEST(SimServer, RefusesNonFiniteAndNonUnitCommands) {
   lcm::LCM lcm("memq://");
   Recorder rec(lcm);

@@ -7,8 +7,10 @@
 //
 // Time: the controller is ticked on every wrist/wrench message (1 kHz) with the message's
 // stamp (sim time, what /clock carries), and with the joint states and tactile frames that
-// arrived since the previous tick. A stamp going backwards (the simulator was RESET; sim time
-// restarts at 0) resets the server's stream bookkeeping. An accepted goal starts at the next
+// arrived since the previous tick. A sample stamped before the newest one of its stream is
+// dropped (late or reordered). The simulator being RESET (sim time restarts at 0) is taken from
+// /clock going back (or a stamp more than 20 s behind; ros/sim_time_order.h) and resets the
+// server's stream bookkeeping. An accepted goal starts at the next
 // tick, at the sim time of the tick before it (0 after a reset), as grasp_bench starts its
 // controller at the time of the last state before the first step.
 //
@@ -16,7 +18,7 @@
 //   action     grasp_primitive (robust_grasp_primitive/GraspPrimitive)
 //   subscribes wrist/wrench, hand/joint_states, hand/status (merged into the joint state of
 //              the same stamp; absent: the flags JointState lacks keep their defaults, with
-//              one warning), hand/tactile, hand/sensors_ok (latched)
+//              one warning), hand/tactile, hand/sensors_ok (latched), /clock (resets)
 //   publishes  hand/command (HandCommandStamped), wrist/command (WristCommandStamped)
 //   tf2        ~world_frame <- goal frame, ~world_frame <- ~palm_frame
 #pragma once
