@@ -23,12 +23,19 @@ void publishEncoded(lcm::LCM& lcm, const char* channel, const T& msg) {
 
 int64_t publishFaultedStepOutput(lcm::LCM& lcm, const SimWorld& world, const StepOutput& out,
                                  const SimStateStatus& status, SimServerStats* stats,
-                                 FaultInjector* faults) {
+                                 FaultInjector* faults, WristOnWire* wrist_on_wire) {
   const FaultedSamples f = faults->process(out, world.timeS());
   int64_t hand_utime = -1;
   for (const WristFtSample& w : f.wrist) {
-    publishEncoded(lcm, lcm_io::kChannelWristFt, lcm_io::toLcm(w));
+    const rgp_lcm::wrist_ft_t m = lcm_io::toLcm(w);
+    publishEncoded(lcm, lcm_io::kChannelWristFt, m);
     ++stats->published_wrist_ft;
+    if (!wrist_on_wire) continue;
+    if (m.utime > wrist_on_wire->newest_utime) {
+      wrist_on_wire->newest_utime = m.utime;
+    } else if (m.utime == wrist_on_wire->newest_utime) {
+      ++wrist_on_wire->repeats;
+    }
   }
   for (const HandStateSample& h : f.hand) {
     const rgp_lcm::hand_state_t m = lcm_io::toLcm(h);

@@ -196,6 +196,12 @@ struct SimServer::Impl {
   uint64_t reset_epoch = 0;
   int hand_states_since_lockstep = 0;
   int steps_since_lockstep = 0;
+  /// --faults: the WRIST_FTs published since the last reset (newest utime, repeats of it), the
+  /// repeats when the last lockstep wait ended, and the largest utime of the commands handled
+  /// since then (lockstepWait's `fresh`).
+  WristOnWire wrist_on_wire;
+  int64_t wrist_repeats_at_last_wait = 0;
+  int64_t fresh_answer_utime = std::numeric_limits<int64_t>::min();
   /// --faults: applied to what each step publishes (null = none). See fault_publishing.h.
   std::unique_ptr<FaultInjector> faults;
 
@@ -292,6 +298,7 @@ struct SimServer::Impl {
   void noteCommandUtime(AnswerTrack* track, int64_t utime, int8_t mask) {
     // A refused command still answers the state it was computed from: lockstep is about the
     // controller having seen the state, not about whether its values were usable.
+    fresh_answer_utime = std::max(fresh_answer_utime, utime);
     if (utime >= track->utime) {
       track->utime = utime;
       track->mask = mask & (rgp_lcm::hand_command_t::ANSWER_HAND |
@@ -414,6 +421,9 @@ struct SimServer::Impl {
     hand_answer = wrist_answer = AnswerTrack{};
     hand_states_since_lockstep = 0;
     steps_since_lockstep = 0;
+    wrist_on_wire = WristOnWire{};
+    wrist_repeats_at_last_wait = 0;
+    fresh_answer_utime = std::numeric_limits<int64_t>::min();
     ++reset_epoch;
     // Sim time went back: say so at once, before any sensor sample of the new scene (same LCM
     // stream, in order), so that lcm_bridge sends /clock back before it forwards one of them
@@ -446,7 +456,17 @@ struct SimServer::Impl {
   /// Lockstep: waits until the command(s) answering the state stamped `hand_utime` are here.
   /// Commands are only handled here (and while paused), never between two waits, so each one
   /// acts from a step fixed by the state it answers, not by when it happened to arrive.
-  void lockstepWait(int64_t hand_utime) {
+  /// With `fresh`, any command stamped `hand_utime` or later handled in this wait will do,
+  /// even if an earlier one carried that stamp (a frozen wrist's repeats, see stepOnce).
+  void lockstepWait(int64_t hand_utime, bool fresh = false) {
+    struct EndWait {  // on every exit: what the next wait counts as new
+      Impl* self;
+      ~EndWait() {
+        self->wrist_repeats_at_last_wait = self->wrist_on_wire.repeats;
+        self->fresh_answer_utime = std::numeric_limits<int64_t>::min();
+      }
+    } end_wait{this};
+    if (hand_utime < 0) return;  // nothing on the wire the controller could answer yet
     const auto started = Clock::now();
     ++stats.lockstep_waits;
     struct AddWait {
@@ -461,7 +481,7 @@ struct SimServer::Impl {
         Clock::now() + std::chrono::duration_cast<Clock::duration>(
                            std::chrono::duration<double>(options.lockstep_timeout_s));
     drain();
-    while (!answered(hand_utime)) {
+    while (!(fresh ? fresh_answer_utime >= hand_utime : answered(hand_utime))) {
       if (stopping() || reset_epoch != epoch || (paused && !paused_before)) return;
       const auto now = Clock::now();
       if (now >= deadline) {
@@ -488,9 +508,21 @@ struct SimServer::Impl {
     // Under --faults a dropped or held-back HAND_STATE gives -1: no lockstep wait for it
     // (with a lockstep period under HAND_STATE's, the per-step wait falls back on its timeout).
     const int64_t hand_utime =
-        faults ? publishFaultedStepOutput(*lcm, *world, out, status(), &stats, faults.get())
+        faults ? publishFaultedStepOutput(*lcm, *world, out, status(), &stats, faults.get(),
+                                          &wrist_on_wire)
                : publishStepOutput(*lcm, *world, out, status(), &stats);
     if (!options.lockstep) return;
+    // grasp_primitive_node ticks on WRIST_FT and stamps its answers with the wrench's utime: it
+    // cannot answer a state newer than the newest WRIST_FT on the wire. Under --faults that
+    // may be older than the step (the step's own dropped, held back or delayed, or the stream
+    // frozen at an old stamp), and waiting for more would cost a time-out every period. Then
+    // the wait is for an answer to that newest WRIST_FT. If it went out again since the last
+    // wait (a frozen stream repeats its old utime; the node ticks on each repeat and answers
+    // it, while it drops an older, late one), for an answer handled in this wait.
+    const auto wait = [&](int64_t utime) {
+      if (!faults || wrist_on_wire.newest_utime >= utime) return lockstepWait(utime);
+      lockstepWait(wrist_on_wire.newest_utime, wrist_on_wire.repeats > wrist_repeats_at_last_wait);
+    };
     const double hand_period_s = 1.0 / world->params().sensors.hand_rate_hz;
     if (options.lockstep_period_s < hand_period_s - 1e-9) {
       // A control period shorter than HAND_STATE's: wait on every k-th step's state (at one
@@ -500,14 +532,14 @@ struct SimServer::Impl {
                                           world->params().physics.step_s)));
       if (++steps_since_lockstep >= every) {
         steps_since_lockstep = 0;
-        lockstepWait(lcm_io::secondsToUtime(world->timeS()));
+        wait(lcm_io::secondsToUtime(world->timeS()));
       }
     } else if (hand_utime >= 0) {
       const int every =
           std::max(1, static_cast<int>(std::lround(options.lockstep_period_s / hand_period_s)));
       if (++hand_states_since_lockstep >= every) {
         hand_states_since_lockstep = 0;
-        lockstepWait(hand_utime);
+        wait(hand_utime);
       }
     }
   }

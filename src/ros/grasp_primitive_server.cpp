@@ -57,6 +57,10 @@ constexpr size_t kMaxQueuedStatuses = 100;
 /// hand/status this many hand periods behind hand/joint_states: it stopped (the bridge was
 /// replaced by an older one?); ticks no longer wait for it.
 constexpr double kStatusStoppedPeriods = 20.0;
+/// Joint states and tactile frames kept waiting for their tick: 0.5 s of each. Without ticks
+/// (wrist/wrench stopped or frozen at an old stamp) the queues must not grow.
+constexpr size_t kMaxQueuedHandStates = 100;
+constexpr size_t kMaxQueuedTactileFrames = 25;
 /// Samples dropped as late kept per stream for a reset that /clock reports after them
 /// (sim_time_order.h): 0.1 s of the wrench, more than of the slower streams.
 constexpr size_t kLateSamplesKept = 100;
@@ -376,7 +380,9 @@ struct GraspPrimitiveServer::Impl {
       sensorFault(std::string(kWristWrenchTopic) + " frozen: " + std::to_string(wrist_repeats) +
                   " samples in a row repeat the stamp " + num(t) +
                   " s (a hung driver; the limit is " +
-                  std::to_string(cfg.server.wrist_frozen_periods) + " periods)");
+                  std::to_string(cfg.server.wrist_frozen_periods) + " periods; " +
+                  kJointStatesTopic + " at " + (have_hand_stamp ? num(last_hand_stamp_s) : "-") +
+                  " s)");
     }
   }
 
@@ -487,6 +493,7 @@ struct GraspPrimitiveServer::Impl {
                "driven",
                kHandStatusTopic, kJointStatesBeforeNoStatusWarning, kJointStatesTopic);
     }
+    if (hand_queue.size() >= kMaxQueuedHandStates) hand_queue.pop_front();
     hand_queue.push_back(h);
     drain();
   }
@@ -523,6 +530,7 @@ struct GraspPrimitiveServer::Impl {
       return;
     }
     late_tactile.clear();
+    if (tactile_queue.size() >= kMaxQueuedTactileFrames) tactile_queue.pop_front();
     tactile_queue.push_back(f);
     last_tactile_stamp_s = f.time_s;
     have_tactile_stamp = true;

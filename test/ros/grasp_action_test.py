@@ -15,7 +15,9 @@ SimpleActionClient (what an outside integrator would use).
                                          grasp_sim --faults freeze=wrist_ft@2.0 (the wrench keeps
                                          arriving with its last stamp before 2.0 s): a ROBUST and
                                          a NAIVE goal, each in a RESET scene, end SENSOR_FAULT at
-                                         the freeze, naming the wrist, with every finger held
+                                         the freeze, naming the wrist, with every finger held,
+                                         and the sim goes on in lockstep with no time-out and
+                                         no /clock step back
   grasp_action_test.py --suite=late_samples
                                          grasp_sim --faults reorder/duplicate/delay on the
                                          wrist, reorder on the hand: late samples are
@@ -25,6 +27,7 @@ SimpleActionClient (what an outside integrator would use).
 """
 import itertools
 import math
+import re
 import subprocess
 import sys
 import threading
@@ -35,6 +38,7 @@ import actionlib
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalID, GoalStatus
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rosgraph_msgs.msg import Clock, Log
 from sensor_msgs.msg import JointState
@@ -299,13 +303,13 @@ class FrozenWrist(unittest.TestCase):
     the hand held, within a few wrist periods of the freeze, whatever the controller."""
     FREEZE_AT_S = 2.0       # as in grasp_action_frozen_wrist.test
     WRIST_PERIOD_S = 0.001  # grasp_sim's WRIST_FT
-    # Sim time when the result arrives, from the hand/joint_states stamps (that stream is not
-    # frozen; /clock is no measure here: the bridge sets it from every stream's stamp, so it
-    # jumps back to the frozen one at every wrench). The fault is due 3 wrist periods after the
-    # freeze; lockstep then waits up to its 1 s time-out per 5 ms period for an answer the
-    # stopped node cannot give, so allow some periods of that.
-    HAND_AFTER_FREEZE_LIMIT_S = 0.1
+    # Sim time of the fault, from the newest hand/joint_states stamp the node had then (its
+    # message says; that stream is not frozen). The fault is due 3 wrist periods after the
+    # freeze; the joint states (5 ms) and lockstep (the sim may be one 5 ms period ahead of
+    # the node's ticks) add a few ms.
+    HAND_AFTER_FREEZE_LIMIT_S = 0.025
     RESULT_WAIT_S = 120.0   # wall: preshape etc. up to the freeze, then the fault
+    AFTER_RESULT_S = 1.5    # wall: the sim goes on with the frozen wrist; /diagnostics (2 Hz)
 
     @classmethod
     def setUpClass(cls):
@@ -325,11 +329,35 @@ class FrozenWrist(unittest.TestCase):
         rospy.Subscriber("hand/joint_states", JointState,
                          lambda m: cls.hand_stamp.__setitem__(0, m.header.stamp.to_sec()),
                          queue_size=100)
+        # /clock may go back only at a RESET (a frozen sensor's old stamp is no reset), and
+        # lockstep must not wait out its time-out for answers the node cannot give.
+        cls.clock = {"last": None, "back": 0}
+        cls.lockstep_timeouts = [None, 0]  # latest value, messages seen
+        rospy.Subscriber("/clock", Clock, cls._clock, queue_size=1000)
+        rospy.Subscriber("/diagnostics", DiagnosticArray, cls._diagnostics, queue_size=10)
+
+    @classmethod
+    def _clock(cls, m):
+        t = m.clock.to_sec()
+        if cls.clock["last"] is not None and t < cls.clock["last"]:
+            cls.clock["back"] += 1
+        cls.clock["last"] = t
+
+    @classmethod
+    def _diagnostics(cls, m):
+        for st in m.status:
+            if st.name == "lcm_bridge: simulator":
+                for kv in st.values:
+                    if kv.key == "lockstep_timeouts":
+                        cls.lockstep_timeouts[0] = int(kv.value)
+                        cls.lockstep_timeouts[1] += 1
 
     def reset_scene(self):
         """PAUSE, RESET the default scene (box2 at the origin, palm above it), RESUME; waits
-        until the new scene runs (sim time restarted, before the freeze)."""
+        until the new scene runs (sim time restarted, before the freeze). /clock goes back
+        once."""
         s = self.streams
+        back_before = self.clock["back"]
         ok = self.control(SimControlRequest(command=SimControlRequest.PAUSE)).success
         req = SimControlRequest(command=SimControlRequest.RESET)
         req.object_name = "box2"
@@ -340,10 +368,18 @@ class FrozenWrist(unittest.TestCase):
         req.palm_pose.orientation.x = 1.0
         req.seed = 1
         ok = self.control(req).success and ok
+        # While paused: the time-outs so far, from a /diagnostics sent after the RESET.
+        seen = self.lockstep_timeouts[1]
+        self.assertTrue(wait_until(lambda: self.lockstep_timeouts[1] >= seen + 2, 5.0),
+                        "no lockstep_timeouts on /diagnostics")
+        self.timeouts_before = self.lockstep_timeouts[0]
         ok = self.control(SimControlRequest(command=SimControlRequest.RESUME)).success and ok
         self.assertTrue(ok, "sim/control PAUSE/RESET/RESUME refused")
         self.assertTrue(wait_until(lambda: 0.05 < s.now() < 1.0, SERVER_WAIT_S),
                         "the reset scene did not start (wrench stamp %.3f s)" % s.now())
+        self.assertTrue(wait_until(lambda: self.clock["back"] > back_before, 5.0),
+                        "/clock did not go back at the RESET")
+        self.clock_back_allowed = self.clock["back"]
 
     def expect_fault_at_freeze(self, goal, label):
         s = self.streams
@@ -353,6 +389,7 @@ class FrozenWrist(unittest.TestCase):
         phases = []
         with s.lock:
             n_hand = len(s.hand)
+        timeouts_before = self.timeouts_before
         self.client.send_goal(goal, feedback_cb=lambda fb: phases.append(fb.phase))
         self.assertTrue(self.client.wait_for_result(rospy.Duration(self.RESULT_WAIT_S)),
                         "%s: no result %.0f s after the goal (wrench stamp %.3f s, joint states"
@@ -372,8 +409,12 @@ class FrozenWrist(unittest.TestCase):
                                 "%s: ended before the freeze: %s" % (label, r.message))
         self.assertLess(frozen_stamp, self.FREEZE_AT_S, label)
         self.assertGreaterEqual(hand_at_result, self.FREEZE_AT_S, label)
-        self.assertLessEqual(hand_at_result - self.FREEZE_AT_S, self.HAND_AFTER_FREEZE_LIMIT_S,
-                             "%s: result at joint states %.3f s" % (label, hand_at_result))
+        m = re.search(r"hand/joint_states at ([0-9.]+) s", r.message)
+        self.assertIsNotNone(m, "%s: no joint-state stamp in %r" % (label, r.message))
+        hand_at_fault = float(m.group(1))
+        self.assertGreaterEqual(hand_at_fault, self.FREEZE_AT_S - 0.005, label)
+        self.assertLessEqual(hand_at_fault - self.FREEZE_AT_S, self.HAND_AFTER_FREEZE_LIMIT_S,
+                             "%s: fault at joint states %.3f s" % (label, hand_at_fault))
         # The hand stopped: a command holding every finger, sent for this goal after the freeze.
         def held_after_freeze():
             with s.lock:
@@ -383,8 +424,21 @@ class FrozenWrist(unittest.TestCase):
                             for mode in bytearray(m.finger_mode))]
         self.assertTrue(wait_until(held_after_freeze, 5.0),
                         "%s: no hand command holding every finger after the fault" % label)
-        rospy.loginfo("%s: %s (joint states at %.4f s at the result, wrench stamp %.4f s)",
-                      label, r.message, hand_at_result, frozen_stamp)
+        # The sim went on, in lockstep, with the wrist frozen: no period waited out its time-out
+        # (the node answers the frozen wrenches), and /clock never went back to the frozen stamp.
+        time.sleep(self.AFTER_RESULT_S)
+        hand_later = self.hand_stamp[0]
+        self.assertGreater(hand_later, hand_at_result, "%s: the sim stopped" % label)
+        self.assertEqual(self.lockstep_timeouts[0], timeouts_before,
+                         "%s: lockstep timed out %s times from the goal on (joint states %.3f s "
+                         "-> %.3f s)" % (label, self.lockstep_timeouts[0] - timeouts_before,
+                                         hand_at_result, hand_later))
+        self.assertEqual(self.clock["back"], self.clock_back_allowed,
+                         "%s: /clock went back %d times without a RESET" %
+                         (label, self.clock["back"] - self.clock_back_allowed))
+        rospy.loginfo("%s: %s (joint states at %.4f s at the result, %.4f s %.1f s later; "
+                      "wrench stamp %.4f s)", label, r.message, hand_at_result, hand_later,
+                      self.AFTER_RESULT_S, frozen_stamp)
 
     def test_1_robust_goal(self):
         # A fresh scene: at max rate the sim may be past the freeze by the time this runs.

@@ -494,3 +494,73 @@ TEST(FaultSimServer, LockstepNeverWaitsForAHandStateThatWasNotPublished) {
     EXPECT_NE(st.faults.find("hand_state produced 60"), std::string::npos) << st.faults;
   }
 }
+
+// grasp_primitive_node ticks on WRIST_FT and stamps its answers with the wrench's utime, so it
+// cannot answer a HAND_STATE newer than the newest WRIST_FT on the wire. Under a wrist fault
+// (the period's last wrench dropped, held back or delayed; the stream frozen at an old stamp,
+// or dead) lockstep must not wait out its time-out for such an answer, and must still wait for
+// the answers the node does give (to the frozen repeats too), so that it stays in step.
+
+namespace {
+
+/// Answers every WRIST_FT with its utime, as grasp_primitive_node does (wrist command, alone).
+class WristAnswerer {
+ public:
+  explicit WristAnswerer(lcm::LCM& lcm) : lcm_(lcm) {
+    sub_ = rgp::lcm_io::subscribeMethod<WristAnswerer, &WristAnswerer::onWristFt>(
+        lcm, rgp::lcm_io::kChannelWristFt, this);
+  }
+  ~WristAnswerer() { lcm_.unsubscribe(sub_); }
+  int64_t received = 0;
+
+ private:
+  void onWristFt(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    rgp_lcm::wrist_ft_t m;
+    if (!rgp::lcm_io::decode(rbuf->data, rbuf->data_size, &m).empty()) return;
+    ++received;
+    rgp::WristCommand hold;
+    hold.mode = rgp::WristCommand::Mode::kHold;
+    rgp_lcm::wrist_command_t cmd = rgp::lcm_io::toLcm(hold);
+    cmd.utime = m.utime;
+    const std::vector<uint8_t> bytes = rgp::lcm_io::encode(cmd);
+    lcm_.publish(rgp::lcm_io::kChannelWristCommand, bytes.data(),
+                 static_cast<unsigned int>(bytes.size()));
+  }
+  lcm::LCM& lcm_;
+  lcm::Subscription* sub_ = nullptr;
+};
+
+}  // namespace
+
+TEST(FaultSimServer, LockstepNeverWaitsForAStateAWristTickedControllerCannotAnswer) {
+  const char* specs[] = {"freeze=wrist_ft@0.1", "freeze=wrist_ft@0.1:stop",
+                         "drop=0.3@wrist_ft", "reorder=0.3@wrist_ft",
+                         "delay=0.01:0.3@wrist_ft;duplicate=0.2@wrist_ft", ""};
+  for (const double period_s : {0.005, 0.001}) {
+    for (const char* spec : specs) {
+      lcm::LCM lcm("memq://");
+      WristAnswerer answerer(lcm);
+      rgs::SimOptions o;
+      o.lcm_url = "memq://";
+      o.rate_mode = rgs::SimOptions::RateMode::kMax;
+      o.lockstep = true;
+      o.lockstep_period_s = period_s;
+      o.lockstep_timeout_s = 0.05;  // each wait for an answer that cannot come costs this
+      o.duration_s = 0.3;
+      o.faults = parsed(spec);
+      rgs::SimServer server(o, rgs::SimParams{}, &lcm);
+      const rgs::SimServerStats st = server.run();
+      EXPECT_EQ(st.lockstep_timeouts, 0) << spec << " period " << period_s;
+      EXPECT_EQ(st.steps, 300) << spec;
+      EXPECT_EQ(answerer.received, st.published_wrist_ft) << spec;
+      // It still waits: once per period, except where nothing could be answered (a dead
+      // stream, or a period whose WRIST_FTs all went out later).
+      const int64_t periods = std::lround(0.3 / period_s);
+      if (std::string(spec).find(":stop") == std::string::npos) {
+        EXPECT_GE(st.lockstep_waits, periods * 9 / 10) << spec << " period " << period_s;
+      } else {
+        EXPECT_GE(st.lockstep_waits, periods / 4) << spec;  // up to the freeze at 0.1 s
+      }
+    }
+  }
+}

@@ -15,10 +15,16 @@ namespace sim {
 /// (SIM_STATE, ground truth, is never faulted). Counts what it published in `stats`.
 /// Returns the largest utime of the HAND_STATE messages published at this step, or -1 when
 /// none went out (not due, dropped, held back or delayed): lockstep then does not wait, so a
-/// message the controller never received cannot stall the simulator.
+/// message the controller never received cannot stall the simulator. `wrist_on_wire`, when
+/// given, is updated with the WRIST_FT messages published at this step.
+struct WristOnWire {
+  int64_t newest_utime = -1;  ///< largest utime published (a frozen, late or held-back
+                              ///< message carries an older one than its step's)
+  int64_t repeats = 0;        ///< messages that repeated the largest utime (frozen, duplicated)
+};
 int64_t publishFaultedStepOutput(lcm::LCM& lcm, const SimWorld& world, const StepOutput& out,
                                  const SimStateStatus& status, SimServerStats* stats,
-                                 FaultInjector* faults);
+                                 FaultInjector* faults, WristOnWire* wrist_on_wire = nullptr);
 
 }  // namespace sim
 }  // namespace robust_grasp_primitive
