@@ -70,6 +70,20 @@ double hingeAxisTorque(dJointID hinge, const dJointFeedback& fb) {
   return toEigen(axis).dot(moment);
 }
 
+double hingeHeldAtStopTorque(dJointID hinge) {
+  const dReal fmax = dJointGetHingeParam(hinge, dParamFMax);
+  const dReal lo = dJointGetHingeParam(hinge, dParamLoStop);
+  const dReal hi = dJointGetHingeParam(hinge, dParamHiStop);
+  if (!(fmax > 0) || !(lo < hi) || dJointGetHingeParam(hinge, dParamVel) != 0) return 0.0;
+  // ODE's own test (dxJointLimitMotor::testRotationalLimit), on the angle the step starts from;
+  // at vel 0, addLimot applies fm = fmax at the low stop, -fmax at the high stop, as -fm x axis
+  // on the first body.
+  const dReal angle = dJointGetHingeAngle(hinge);
+  if (angle <= lo) return -fmax;
+  if (angle >= hi) return fmax;
+  return 0.0;
+}
+
 HandModel::HandModel(dWorldID world, dSpaceID space, const HandParams& params, double step_s)
     : params_(params), step_s_(step_s) {
   createBodies(world, space);
@@ -380,7 +394,10 @@ void HandModel::fingerPostStep(int f) {
 }
 
 void HandModel::preStep() {
-  for (int f = 0; f < kNumFingers; ++f) fingerPreStep(f);
+  for (int f = 0; f < kNumFingers; ++f) {
+    fingerPreStep(f);
+    drive_[f].distal_held_at_stop_nm = hingeHeldAtStopTorque(distal_joint_[f]);
+  }
   spreadPreStep();
 }
 

@@ -16,6 +16,12 @@ namespace sim {
 /// Torque that a hinge applies to its second body about its own axis (N m), from the joint
 /// feedback of the last step. Positive along the hinge axis.
 double hingeAxisTorque(dJointID hinge, const dJointFeedback& fb);
+/// A hinge held still (motor velocity 0) that rests on one of its stops: the torque about its
+/// axis that ODE will apply to its first body in the next step beside the joint's constraint
+/// rows, so outside its feedback. ODE (dxJointLimitMotor::addLimot) pushes such a joint with
+/// the motor's full FMax into the stop, and the stop's row pushes back. 0 when the hinge is
+/// off its stops, moving or not powered. Call after setting its parameters for the step.
+double hingeHeldAtStopTorque(dJointID hinge);
 
 class HandModel {
  public:
@@ -48,8 +54,16 @@ class HandModel {
   double distalRad(int f) const;
   double proximalVelocityRadS(int f) const;
   double distalVelocityRadS(int f) const;
-  /// Torque about the distal joint carried by the finger (what its strain gauge measures).
-  double distalJointTorqueNm(int f) const { return drive_[f].distal_load_nm; }
+  /// Torque about the distal joint carried by the finger, as its strain gauge sees it: what the joint's constraint rows
+  /// carried (feedback), except the push of a held joint into its stop, which ODE applies
+  /// beside them (hingeHeldAtStopTorque): a worm gear at rest presses nothing. From the
+  /// feedback alone, a finger held on its open stop after a reset read +20 N m (the hold
+  /// torque): the naive controller tared on that, and its fingertip force read about 690 N in
+  /// the preshape. A motor driving the link into a stop is read, as a real gauge would. The
+  /// drive's own stall logic keeps using the feedback (distal_load_nm).
+  double distalJointTorqueNm(int f) const {
+    return drive_[f].distal_load_nm + drive_[f].distal_held_at_stop_nm;
+  }
   double proximalJointTorqueNm(int f) const { return drive_[f].proximal_load_nm; }
   bool breakaway(int f) const { return drive_[f].breakaway; }
   bool stalled(int f) const { return drive_[f].stalled; }
@@ -65,6 +79,7 @@ class HandModel {
     double stall_timer_s = 0.0;
     double proximal_load_nm = 0.0;
     double distal_load_nm = 0.0;
+    double distal_held_at_stop_nm = 0.0;  // hingeHeldAtStopTorque of this step
     double breakaway_timer_s = 0.0;
     double velocity_cmd_rad_s = 0.0;    // acceleration-limited motor speed (proximal units)
     double proximal_ratchet_rad = 0.0;  // lowest angle the worm gear lets the joint back to

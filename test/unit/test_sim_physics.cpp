@@ -145,6 +145,36 @@ TEST(SimFingers, EachFingerClosesFullyInFreeAirInAboutOneSecond) {
   }
 }
 
+// ODE pushes a powered hinge that rests on a stop with the motor's full force into that stop,
+// beside the joint's constraint rows (whose feedback then carries the stop's reaction). The
+// strain gauge must read what the drive carries, not that: an open, unloaded finger held on
+// its stop after a reset read +20 N m (the worm-gear hold torque) before it first moved.
+TEST(SimFingers, StrainGaugeOfAnUnloadedHeldFingerReadsZeroAtEitherStop) {
+  SimWorld w(quietParams(), 1);  // no noise, no gauge bias: 0 N m is 2048 counts
+  const auto expectUnloaded = [&](const char* when) {
+    const auto hs = w.handState();
+    for (int f = 0; f < 3; ++f) {
+      EXPECT_NEAR(hs.fingers[f].strain_torque_nm, 0.0, 0.02) << when << ", F" << f + 1;
+      EXPECT_NEAR(hs.fingers[f].strain_raw, 2048, 2) << when << ", F" << f + 1;
+    }
+  };
+  resetFree(w);
+  run(w, 0.005);
+  expectUnloaded("open, never commanded since the reset");
+  w.setHandCommand(HandCommand{});
+  run(w, 1.0);
+  expectUnloaded("open, held");
+  w.setHandCommand(closeAll(0.0));
+  run(w, 2.0);
+  w.setHandCommand(HandCommand{});
+  run(w, 0.5);
+  for (int f = 0; f < 3; ++f) ASSERT_GT(w.handState().fingers[f].proximal_rad, 139.0 * kDeg);
+  expectUnloaded("closed to the stop in free air, held");
+  resetFree(w);
+  run(w, 0.005);
+  expectUnloaded("open after a second reset");
+}
+
 TEST(SimFingers, BlockedProximalLinkBreaksAwayAndTheDistalKeepsClosing) {
   SimWorld w(quietParams(), 1);
   resetFree(w);
