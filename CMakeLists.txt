@@ -202,7 +202,10 @@ install(TARGETS ${PROJECT_NAME}_action_server
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS grasp_primitive_node grasp_client grasp_markers
+# lcm_bridge + grasp_primitive_node in one process: the lockstep round trip without TCP.
+add_executable(grasp_stack_node src/nodes/grasp_stack_node.cpp)
+target_link_libraries(grasp_stack_node ${PROJECT_NAME}_action_server ${PROJECT_NAME}_ros)
+install(TARGETS grasp_primitive_node grasp_stack_node grasp_client grasp_markers
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)
 install(PROGRAMS test/ros/grasp_action_test.py test/ros/preemption_storm.py
@@ -291,6 +294,9 @@ if(CATKIN_ENABLE_TESTING)
   # grasp_bench --transport ros: one trial in-process and through the stack, same result.
   add_rostest(test/ros/bench_transport_ros.test
     DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node grasp_bench)
+  # The same through grasp_stack_node (bridge and server in one process).
+  add_rostest(test/ros/grasp_one_process.test
+    DEPENDENCIES grasp_sim grasp_stack_node grasp_bench)
   # Preemption storm (issue 7), short form: 50 random goal / cancel / new-goal sequences. The
   # long form by hand: rostest robust_grasp_primitive preemption_storm.test sequences:=1000
   add_rostest(test/ros/preemption_storm.test ARGS sequences:=50

@@ -4,7 +4,7 @@
 
      roslaunch robust_grasp_primitive demo.launch [object:=box2] [controller:=robust|naive]
          [condition:=optimal] [seed:=1] [lockstep:=true] [lockstep_period:=0.001] [rate:=max]
-         [rviz:=false] [links_tf:=false]
+         [rviz:=false] [links_tf:=false] [one_process:=false]
 
      lockstep with rate:=max runs as fast as the round trip sim -> bridge -> node -> bridge ->
      sim allows; rate:=realtime lockstep:=false is what a real robot would see. -->
@@ -30,6 +30,9 @@
        node): on a loaded host that can be a few hundred ms, which is no sensor fault. -->
   <arg name="min_stale_timeout_s" default="2.0"/>
   <arg name="client_args" default="" doc="extra grasp_client options, e.g. '--max-force 10'"/>
+  <!-- true: lcm_bridge and the server in one process (grasp_stack.launch), the round trip
+       bridge -> server -> bridge without TCP -->
+  <arg name="one_process" default="false"/>
 
   <include file="$(find robust_grasp_primitive)/launch/sim.launch">
     <arg name="object" value="$(arg object)"/>
@@ -39,14 +42,23 @@
     <arg name="lockstep_period" value="$(arg lockstep_period)"/>
     <arg name="lcm_url" value="$(arg lcm_url)"/>
     <arg name="min_stale_timeout_s" value="$(arg min_stale_timeout_s)"/>
+    <arg name="bridge" value="$(eval not one_process)"/>
     <!-- /clock at 200 Hz of sim time: fewer wake-ups of every use_sim_time node -->
     <arg if="$(arg lockstep)" name="clock_min_interval_s" value="$(arg clock_min_interval_s)"/>
   </include>
-  <include file="$(find robust_grasp_primitive)/launch/grasp_primitive.launch">
+  <include unless="$(arg one_process)" file="$(find robust_grasp_primitive)/launch/grasp_primitive.launch">
     <arg name="lockstep" value="$(arg lockstep)"/>
     <arg name="lockstep_period" value="$(arg lockstep_period)"/>
     <!-- in lockstep the sim waits for the node; only a longer wall-time gap is a fault -->
     <arg if="$(arg lockstep)" name="wrist_timeout_s" value="2.0"/>
+  </include>
+  <include if="$(arg one_process)" file="$(find robust_grasp_primitive)/launch/grasp_stack.launch">
+    <arg name="lockstep" value="$(arg lockstep)"/>
+    <arg name="lockstep_period" value="$(arg lockstep_period)"/>
+    <arg if="$(arg lockstep)" name="wrist_timeout_s" value="2.0"/>
+    <arg name="lcm_url" value="$(arg lcm_url)"/>
+    <arg name="min_stale_timeout_s" value="$(arg min_stale_timeout_s)"/>
+    <arg if="$(arg lockstep)" name="clock_min_interval_s" value="$(arg clock_min_interval_s)"/>
   </include>
 
   <node pkg="robust_grasp_primitive" type="grasp_client" name="grasp_client" required="true"

@@ -2,7 +2,7 @@
 
      roslaunch robust_grasp_primitive sim.launch [object:=box2] [rate:=realtime|max|FACTOR]
          [lockstep:=false] [lockstep_period:=0.005] [lcm_url:=udpm://239.255.76.67:7667?ttl=0]
-         [use_sim_time:=true] [links_tf:=true]
+         [use_sim_time:=true] [links_tf:=true] [bridge:=true]
 
      /clock comes from the bridge (sim time), so every node started with use_sim_time true
      follows the simulator, also at rate:=max or a FACTOR. Staleness (/diagnostics,
@@ -18,6 +18,8 @@
   <arg name="stale_periods" default="3.0"/>
   <arg name="min_stale_timeout_s" default="0.0"/>
   <arg name="clock_min_interval_s" default="0.0" doc="sim s between /clock messages (0 = every change)"/>
+  <arg name="bridge" default="true"
+       doc="false: no lcm_bridge here (grasp_stack.launch runs it in one process with the server)"/>
   <arg name="links_tf" default="true"
        doc="robot_state_publisher: tf of the finger links, for RViz (false in fast headless runs: it asks the master for tf_prefix at every publish)"/>
 
@@ -31,7 +33,7 @@
         required="true" output="screen"
         args="--object $(arg object) --rate $(arg rate) --lcm-url '$(arg lcm_url)' $(arg sim_args)"/>
 
-  <node pkg="robust_grasp_primitive" type="lcm_bridge" name="lcm_bridge" required="true"
+  <node if="$(arg bridge)" pkg="robust_grasp_primitive" type="lcm_bridge" name="lcm_bridge" required="true"
         output="screen">
     <param name="lcm_url" value="$(arg lcm_url)"/>
     <param name="stale_periods" value="$(arg stale_periods)"/>

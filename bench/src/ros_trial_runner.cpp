@@ -54,6 +54,14 @@ bool waitForWall(const std::function<bool()>& cond, double wall_s) {
   return cond();
 }
 
+bool IsResetSceneFrame(const geometry_msgs::TransformStamped& t, const std::string& world_frame,
+                       const std::string& object_frame, const sim::TrialSetup& setup) {
+  if (t.child_frame_id != object_frame || t.header.frame_id != world_frame) return false;
+  const Eigen::Vector3d p(t.transform.translation.x, t.transform.translation.y,
+                          t.transform.translation.z);
+  return t.header.stamp.toSec() <= 1e-3 && (p - setup.true_object_pose.position_m).norm() <= 1e-6;
+}
+
 namespace {
 
 /// Goals are stamped in wall time: sim time restarts at every RESET, and SimpleActionServer
@@ -80,7 +88,7 @@ struct RosTrialRunner::Impl {
   // ---- what the bench watches (ground truth only judges; it is never sent anywhere) ----
   struct Watch {
     bool awaiting_reset = true;  ///< until the reset scene's first object frame is seen
-    Eigen::Vector3d reset_position = Eigen::Vector3d::Zero();
+    sim::TrialSetup setup;  ///< of the trial: IsResetSceneFrame
     double lifted_z = 0.0;
     double last_t = -1.0;  ///< sim time of the latest object frame of this trial
     double z = 0.0;
@@ -101,9 +109,7 @@ struct RosTrialRunner::Impl {
                               t.transform.translation.z);
       const double stamp = t.header.stamp.toSec();
       if (watch.awaiting_reset) {
-        // /tf is one ordered stream from the bridge: after the new scene's first frame (sim
-        // time 0, the object where RESET put it) nothing from the old scene follows.
-        if (stamp > 1e-3 || (p - watch.reset_position).norm() > 1e-6) continue;
+        if (!IsResetSceneFrame(t, config.world_frame, config.object_frame, watch.setup)) continue;
         watch.awaiting_reset = false;
       }
       watch.last_t = stamp;
@@ -146,7 +152,7 @@ struct RosTrialRunner::Impl {
     {
       std::lock_guard<std::mutex> lock(mutex);
       watch = Watch{};
-      watch.reset_position = setup.true_object_pose.position_m;
+      watch.setup = setup;
       watch.lifted_z = setup.true_object_pose.position_m.z() + config.lift_threshold_m;
     }
     SimControl reset;

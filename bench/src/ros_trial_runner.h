@@ -14,6 +14,8 @@
 #include <memory>
 #include <string>
 
+#include <geometry_msgs/TransformStamped.h>
+
 #include "robust_grasp_primitive/GraspPrimitiveAction.h"
 #include "robust_grasp_primitive/SimControl.h"
 #include "robust_grasp_primitive/sim/trial.h"
@@ -33,6 +35,14 @@ SimControl::Request ResetForTrial(const sim::TrialSetup& setup);
 /// Polls `cond` every 2 ms of wall time until it holds, `wall_s` passes or ROS shuts down;
 /// returns its last value.
 bool waitForWall(const std::function<bool()>& cond, double wall_s);
+
+/// True for the first object frame of the scene ResetForTrial(setup) set up: `object_frame` in
+/// `world_frame` at sim time 0 (the paused sim's stamp) with the object exactly where RESET put
+/// it. /tf is one ordered stream from the bridge, so nothing of the old scene follows it; a
+/// client that sends its goal only after it knows the bridge has passed the old scene's last
+/// samples on (else the server could start the goal on them, and end it at the reset).
+bool IsResetSceneFrame(const geometry_msgs::TransformStamped& t, const std::string& world_frame,
+                       const std::string& object_frame, const sim::TrialSetup& setup);
 
 struct RosRunnerConfig {
   double hold_s = 10.0;            ///< as RunnerConfig::hold_s

@@ -23,6 +23,7 @@
 
 #include <actionlib/client/simple_action_client.h>
 #include <ros/ros.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include "robust_grasp_primitive/GraspPrimitiveAction.h"
 #include "robust_grasp_primitive/SimControl.h"
@@ -176,6 +177,18 @@ int main(int argc, char** argv) {
   ros::AsyncSpinner spinner(2);
   spinner.start();
   ros::Subscriber sub = nh.subscribe(rio::kWristWrenchTopic, 100, onWrench);
+  // The reset scene's first object frame (IsResetSceneFrame): the goal waits for it.
+  std::atomic<bool> reset_seen{false};
+  const rgb::RosRunnerConfig frames;
+  ros::Subscriber tf_sub;
+  if (opt.reset) {
+    tf_sub = nh.subscribe<tf2_msgs::TFMessage>(
+        "/tf", 100, [&](const tf2_msgs::TFMessage::ConstPtr& msg) {
+          for (const geometry_msgs::TransformStamped& t : msg->transforms)
+            if (rgb::IsResetSceneFrame(t, frames.world_frame, frames.object_frame, setup))
+              reset_seen = true;
+        });
+  }
   actionlib::SimpleActionClient<rgp::GraspPrimitiveAction> ac(nh, rio::kGraspActionName, false);
 
   std::printf("grasp_client: %s %s %s seed %" PRIu64 ": error rot (%.2f, %.2f, %.2f) deg, "
@@ -219,12 +232,27 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "grasp_client: no %s service\n", rio::kSimControlService);
       return 1;
     }
+    // Connected before the RESET: the bridge sends the paused reset scene's frame only once.
+    if (!rgb::waitForWall([&] { return tf_sub.getNumPublishers() > 0; }, 30.0)) {
+      std::fprintf(stderr, "grasp_client: nothing publishes /tf after 30 s (lcm_bridge's "
+                   "publish_tf off?)\n");
+      return 1;
+    }
     rgp::SimControl pause;
     pause.request.command = rgp::SimControl::Request::PAUSE;
     if (!simControl(pause, "PAUSE")) return 1;
     rgp::SimControl srv;
     srv.request = rgb::ResetForTrial(setup);
     if (!simControl(srv, "RESET")) return 1;
+    // The goal goes out once the bridge has passed on the reset scene (IsResetSceneFrame):
+    // sent earlier, the server could start it on the old scene's last samples and then end it
+    // ABORTED at the reset.
+    if (!rgb::waitForWall([&] { return reset_seen.load(); }, 10.0)) {
+      std::fprintf(stderr, "grasp_client: no %s frame of the reset scene on /tf within 10 s "
+                   "(is lcm_bridge publishing tf?)\n", frames.object_frame.c_str());
+      return 1;
+    }
+    tf_sub.shutdown();
   }
 
   // Sim time of the trial: from the reset (0) or from now.

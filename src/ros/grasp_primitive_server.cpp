@@ -9,6 +9,7 @@
 #include <utility>
 
 #include <actionlib/server/simple_action_server.h>
+#include <boost/make_shared.hpp>
 #include <ros/ros.h>
 #include <std_msgs/Bool.h>
 #include <tf2_ros/buffer.h>
@@ -491,12 +492,12 @@ struct GraspPrimitiveServer::Impl {
     if (out.hand) {
       HandCommandStamped m = ToRos(*out.hand);
       m.header.stamp = ros::Time(std::max(0.0, nowS()));
-      hand_pub.publish(m);
+      hand_pub.publish(boost::make_shared<HandCommandStamped>(m));
     }
     if (out.wrist) {
       WristCommandStamped m = ToRos(*out.wrist, cfg.server.world_frame);
       m.header.stamp = ros::Time(std::max(0.0, nowS()));
-      wrist_pub.publish(m);
+      wrist_pub.publish(boost::make_shared<WristCommandStamped>(m));
       last_wrist_cmd = m;
     }
   }
@@ -542,12 +543,12 @@ struct GraspPrimitiveServer::Impl {
     if (hand) {
       hand->header.stamp = stamp;
       hand->lockstep_answer = batch;
-      hand_pub.publish(*hand);
+      hand_pub.publish(boost::make_shared<HandCommandStamped>(*hand));
     }
     if (send_wrist) {
       last_wrist_cmd->header.stamp = stamp;
       last_wrist_cmd->lockstep_answer = batch;
-      wrist_pub.publish(*last_wrist_cmd);
+      wrist_pub.publish(boost::make_shared<WristCommandStamped>(*last_wrist_cmd));
     }
   }
 

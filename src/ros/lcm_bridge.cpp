@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include <boost/make_shared.hpp>
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
 #include <std_msgs/Bool.h>
@@ -305,14 +306,17 @@ struct LcmBridge::Impl {
                lcm_io::utimeToSeconds(last_clock_utime), lcm_io::utimeToSeconds(utime));
     }
     last_clock_utime = utime;
-    clock_pub.publish(ToRosClock(utime));
+    clock_pub.publish(boost::make_shared<rosgraph_msgs::Clock>(ToRosClock(utime)));
   }
 
+  // Sensor messages are published as shared pointers: a subscriber in the same process
+  // (grasp_stack_node) gets the object itself, without serialization; remote ones as usual.
   void onWristFt(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     rgp_lcm::wrist_ft_t m;
     if (!decodeOrCount(rbuf, kWristFt, &m)) return;
     noteSimTime(m.utime);
-    wrench_pub.publish(ToRos(lcm_io::fromLcm(m), options.wrist_ft_frame));
+    wrench_pub.publish(
+        boost::make_shared<geometry_msgs::WrenchStamped>(ToRos(lcm_io::fromLcm(m), options.wrist_ft_frame)));
   }
 
   void onHandState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
@@ -322,15 +326,16 @@ struct LcmBridge::Impl {
     // Two messages of one sample, same stamp: the flags first, so that a subscriber pairing
     // them by stamp usually has the status when the joint state arrives.
     const HandStateSample sample = lcm_io::fromLcm(m);
-    hand_status_pub.publish(ToRosHandStatus(sample));
-    joint_pub.publish(ToRos(sample));
+    hand_status_pub.publish(boost::make_shared<HandStatus>(ToRosHandStatus(sample)));
+    joint_pub.publish(boost::make_shared<sensor_msgs::JointState>(ToRos(sample)));
   }
 
   void onTactile(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     rgp_lcm::tactile_t m;
     if (!decodeOrCount(rbuf, kTactile, &m)) return;
     noteSimTime(m.utime);
-    tactile_pub.publish(ToRos(lcm_io::fromLcm(m), options.palm_frame, options.pad_frames));
+    tactile_pub.publish(boost::make_shared<TactileArray>(
+        ToRos(lcm_io::fromLcm(m), options.palm_frame, options.pad_frames)));
   }
 
   void onSimState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
