@@ -8,19 +8,30 @@
 // live under this node's private namespace: ~lcm_bridge/... and ~grasp_primitive_node/...
 // (launch/demo.launch one_process:=true loads them there).
 //
-// Threads: the server's callbacks run one at a time on the main thread (its guarantee, as in
-// grasp_primitive_node); the bridge's command and service callbacks on a spinner thread of their
-// own; the bridge's LCM receive thread as in lcm_bridge.
+// Threads: the server's and the bridge's ROS callbacks run one at a time on the main thread
+// (the server's guarantee, as in grasp_primitive_node); the bridge's LCM receive thread as in
+// lcm_bridge.
 //
 // Exit codes: 0 clean shutdown, 1 bad parameters (the message names the parameter) or LCM
 // could not be opened.
 #include <exception>
+#include <string>
 
-#include <ros/callback_queue.h>
 #include <ros/ros.h>
 
 #include "robust_grasp_primitive/ros/grasp_primitive_server.h"
 #include "robust_grasp_primitive/ros/lcm_bridge.h"
+
+namespace {
+
+/// The messages name parameters as "~name"; here they live in "~ns/name".
+std::string inNamespace(const std::string& ns, std::string message) {
+  for (size_t at = message.find('~'); at != std::string::npos; at = message.find('~', at + 1))
+    message.replace(at, 1, "~" + ns + "/");
+  return message;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "grasp_stack_node");
@@ -33,26 +44,27 @@ int main(int argc, char** argv) {
     const rio::LcmBridgeOptions bridge_options = rio::LoadLcmBridgeOptions(bridge_private);
     const std::string why = bridge_options.validate();
     if (!why.empty()) {
-      ROS_FATAL("grasp_stack_node: ~lcm_bridge/: %s", why.c_str());
+      ROS_FATAL("grasp_stack_node: %s", inNamespace("lcm_bridge", why).c_str());
       return 1;
     }
-    const rio::GraspServerConfig server_config =
-        rio::LoadGraspServerConfig(server_private);
+    rio::GraspServerConfig server_config;
+    try {
+      server_config = rio::LoadGraspServerConfig(server_private);
+    } catch (const std::exception& e) {
+      ROS_FATAL("grasp_stack_node: %s", inNamespace("grasp_primitive_node", e.what()).c_str());
+      return 1;
+    }
     ROS_INFO_STREAM("grasp_stack_node: bridge options in force:\n"
                     << bridge_options.describe() << "\nserver parameters in force:\n"
                     << rio::DescribeGraspServerConfig(server_config));
 
-    ros::CallbackQueue bridge_queue;
-    ros::NodeHandle bridge_nh(nh);
-    bridge_nh.setCallbackQueue(&bridge_queue);
-    rio::LcmBridge bridge(bridge_nh, bridge_options);
-    ros::AsyncSpinner bridge_spinner(1, &bridge_queue);
-    bridge_spinner.start();
-
-    // nh uses the global queue, spun below on this thread only.
+    // One callback thread for both (this one, in ros::spin): a command the server publishes is
+    // queued for the bridge's subscriber and runs right after the server's callback, without
+    // waking another thread. The server keeps its guarantee (its callbacks never run
+    // concurrently); the bridge's ROS callbacks only publish on LCM and never wait.
+    rio::LcmBridge bridge(nh, bridge_options);
     rio::GraspPrimitiveServer server(nh, server_config);
     ros::spin();
-    bridge_spinner.stop();
     bridge.stop();
   } catch (const std::exception& e) {
     ROS_FATAL("grasp_stack_node: %s", e.what());
