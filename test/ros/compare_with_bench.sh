@@ -8,7 +8,7 @@
 #
 # Environment: RGP_PORT (ROS master port, default 11741), RGP_LCM_PORT (default 7741),
 # RGP_OUT (directory for the logs, default a temporary one; an existing bench/trials.csv in it
-# is reused).
+# is reused), RGP_ONE_PROCESS=true (bridge and server in one process: grasp_stack_node).
 set -euo pipefail
 objects="${1:-box1,box2,cylinder2,cylinder4}"
 trials="${2:-5}"
@@ -17,6 +17,7 @@ period="${4:-0.001}"
 port="${RGP_PORT:-11741}"
 lcm_port="${RGP_LCM_PORT:-7741}"
 out="${RGP_OUT:-$(mktemp -d)}"
+one_process="${RGP_ONE_PROCESS:-false}"
 mkdir -p "${out}"
 export ROS_MASTER_URI="http://localhost:${port}"
 # RGP_OUT holding bench/trials.csv already (same arguments): the in-process run is reused.
@@ -29,13 +30,24 @@ fi
 roscore -p "${port}" > "${out}/roscore.log" 2>&1 &
 core_pid=$!
 sleep 5
-roslaunch robust_grasp_primitive sim.launch rate:=max lockstep:=true \
-  lockstep_period:="${period}" min_stale_timeout_s:=2.0 clock_min_interval_s:=0.005 \
-  lcm_url:="udpm://239.255.76.67:${lcm_port}?ttl=0" > "${out}/sim.log" 2>&1 &
-sim_pid=$!
-roslaunch robust_grasp_primitive grasp_primitive.launch lockstep:=true \
-  wrist_timeout_s:=2.0 > "${out}/node.log" 2>&1 &
-node_pid=$!
+lcm_url="udpm://239.255.76.67:${lcm_port}?ttl=0"
+if [[ "${one_process}" == true ]]; then
+  roslaunch robust_grasp_primitive sim.launch rate:=max lockstep:=true bridge:=false \
+    lockstep_period:="${period}" lcm_url:="${lcm_url}" > "${out}/sim.log" 2>&1 &
+  sim_pid=$!
+  roslaunch robust_grasp_primitive grasp_stack.launch lockstep:=true wrist_timeout_s:=2.0 \
+    lcm_url:="${lcm_url}" min_stale_timeout_s:=2.0 clock_min_interval_s:=0.005 \
+    > "${out}/node.log" 2>&1 &
+  node_pid=$!
+else
+  roslaunch robust_grasp_primitive sim.launch rate:=max lockstep:=true \
+    lockstep_period:="${period}" min_stale_timeout_s:=2.0 clock_min_interval_s:=0.005 \
+    lcm_url:="${lcm_url}" > "${out}/sim.log" 2>&1 &
+  sim_pid=$!
+  roslaunch robust_grasp_primitive grasp_primitive.launch lockstep:=true \
+    wrist_timeout_s:=2.0 > "${out}/node.log" 2>&1 &
+  node_pid=$!
+fi
 trap 'kill -INT ${node_pid} ${sim_pid} 2>/dev/null; sleep 3; kill -INT ${core_pid} 2>/dev/null; wait 2>/dev/null' EXIT
 sleep 5
 
