@@ -285,6 +285,9 @@ if(CATKIN_ENABLE_TESTING)
   # SENSOR_FAULT at the freeze (the node counts wrenches repeating the newest stamp).
   add_rostest(test/ros/grasp_action_frozen_wrist.test
     DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)
+  # hand/sensors_ok: only a change from true to false during a goal is a fault.
+  add_rostest(test/ros/grasp_action_sensors_ok.test
+    DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)
   # grasp_client box2 optimal in lockstep succeeds, twice with the same result.
   add_rostest(test/ros/grasp_full_stack.test
     DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node grasp_client)

@@ -454,9 +454,14 @@ struct GraspPrimitiveServer::Impl {
     drain();
   }
 
+  /// A fault when the flag goes from true to false during a goal: a stream the bridge had
+  /// seen went stale. A false the node had not seen true before (the bridge's latched start-up
+  /// state, which a subscription connecting late delivers after a goal has started; or streams
+  /// still resuming after a reset) is no news: the controller watches its streams itself.
   void onSensorsOk(const std_msgs::Bool::ConstPtr& msg) {
+    const bool was_ok = sensors_ok;
     sensors_ok = msg->data;
-    if (!sensors_ok && active)
+    if (!sensors_ok && was_ok && active)
       sensorFault("hand/sensors_ok is false: the bridge reports a stale sensor stream");
   }
 

@@ -11,6 +11,8 @@ SimpleActionClient (what an outside integrator would use).
                                          with a result and the node warns why
   grasp_action_test.py --suite=grasp     grasp_client: box2 optimal succeeds (exit code 0), and
                                          the same seed run again gives the same result (lockstep)
+  grasp_action_test.py --suite=sensors_ok  hand/sensors_ok from the test: a false never preceded
+                                         by true keeps the goal, true -> false ends it SENSOR_FAULT
   grasp_action_test.py --suite=frozen_wrist
                                          grasp_sim --faults freeze=wrist_ft@2.0 (the wrench keeps
                                          arriving with its last stamp before 2.0 s): a ROBUST and
@@ -453,11 +455,51 @@ class NoHandStatus(unittest.TestCase):
                         % self.logs[-10:])
 
 
+class SensorsOkFlag(unittest.TestCase):
+    """The node's hand/sensors_ok comes from this test (remapped to test/sensors_ok): a false
+    the node never saw true before (the bridge's latched start-up state, delivered late by a
+    subscription that connects after a goal has started) must not end the goal; a change from
+    true to false must end it SENSOR_FAULT."""
+
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("grasp_action_test", anonymous=True)
+        cls.streams = Streams()
+        cls.flag = rospy.Publisher("test/sensors_ok", Bool, queue_size=1, latch=True)
+        cls.client = actionlib.SimpleActionClient("grasp_primitive", GraspPrimitiveAction)
+        assert cls.client.wait_for_server(rospy.Duration(SERVER_WAIT_S)), "no action server"
+
+    def test_only_a_change_to_false_is_a_fault(self):
+        s = self.streams
+        self.assertTrue(wait_until(lambda: s.sensors_ok and s.now() > 0.2, SERVER_WAIT_S),
+                        "the bridge's sensors never became ok")
+        self.assertTrue(wait_until(lambda: self.flag.get_num_connections() > 0, SERVER_WAIT_S),
+                        "the node does not subscribe to test/sensors_ok")
+        phases = []
+        self.client.send_goal(valid_goal(), feedback_cb=lambda fb: phases.append(fb.phase))
+        self.assertTrue(wait_until(lambda: phases, APPROACH_WAIT_S), "no feedback: not started")
+        self.flag.publish(Bool(data=False))
+        start = s.now()
+        # 0.3 s of sim time is dozens of control periods: a fault would have ended the goal.
+        self.assertTrue(wait_until(lambda: s.now() > start + 0.3 or self.client.get_state() not in
+                                   (GoalStatus.PENDING, GoalStatus.ACTIVE), FAULT_WAIT_S))
+        self.assertEqual(self.client.get_state(), GoalStatus.ACTIVE,
+                         "a false never preceded by true ended the goal: %s"
+                         % (self.client.get_result().message if self.client.get_result() else ""))
+        self.flag.publish(Bool(data=True))
+        time.sleep(0.2)
+        self.flag.publish(Bool(data=False))
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(FAULT_WAIT_S)), "no result")
+        r = self.client.get_result()
+        self.assertEqual(r.outcome, GraspPrimitiveResult.SENSOR_FAULT, r.message)
+        self.assertIn("sensors_ok", r.message)
+
+
 if __name__ == "__main__":
     suite = "invalid"
     for a in sys.argv[1:]:
         if a.startswith("--suite="):
             suite = a.split("=", 1)[1]
     cls = {"invalid": InvalidGoals, "cancel": Cancel, "grasp": Grasp,
-           "nostatus": NoHandStatus, "frozen_wrist": FrozenWrist}[suite]
+           "nostatus": NoHandStatus, "frozen_wrist": FrozenWrist, "sensors_ok": SensorsOkFlag}[suite]
     rostest.rosrun(PKG, "grasp_action_" + suite, cls, sys.argv)
