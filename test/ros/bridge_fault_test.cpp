@@ -277,17 +277,22 @@ TEST(BridgeMalformed, DropsAndCountsBadPacketsOnEveryChannelAndStaysAlive) {
   const int64_t packets_before[] = {obs.packets(lio::kChannelWristFt),
                                     obs.packets(lio::kChannelHandState),
                                     obs.packets(lio::kChannelTactile)};
-  for (const ChannelPackets& c : channels) {
-    lcm.publish(c.channel, c.valid.data(), static_cast<unsigned int>(c.valid.size()));
+  // Valid packets every 50 ms until each stream has one through: UDP may drop a datagram
+  // when the bridge's socket buffer is full after the burst above (seen once on a loaded
+  // host), and a bridge that stopped republishing gets none through however many are sent.
+  const auto all_through = [&] {
+    return obs.packets(lio::kChannelWristFt) > packets_before[0] &&
+           obs.packets(lio::kChannelHandState) > packets_before[1] &&
+           obs.packets(lio::kChannelTactile) > packets_before[2];
+  };
+  const double alive_deadline = now() + kEventTimeoutS;
+  while (!all_through() && now() < alive_deadline && ros::ok()) {
+    for (const ChannelPackets& c : channels) {
+      lcm.publish(c.channel, c.valid.data(), static_cast<unsigned int>(c.valid.size()));
+    }
+    obs.waitFor(all_through, 0.05);
   }
-  EXPECT_TRUE(obs.waitFor(
-      [&] {
-        return obs.packets(lio::kChannelWristFt) > packets_before[0] &&
-               obs.packets(lio::kChannelHandState) > packets_before[1] &&
-               obs.packets(lio::kChannelTactile) > packets_before[2];
-      },
-      kEventTimeoutS))
-      << "the bridge stopped republishing after malformed packets";
+  EXPECT_TRUE(all_through()) << "the bridge stopped republishing after malformed packets";
 
   for (const ChannelPackets& c : channels) {
     const bool counted = obs.waitFor(
