@@ -9,6 +9,7 @@
 #include <utility>
 
 #include <actionlib/server/simple_action_server.h>
+#include <boost/make_shared.hpp>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <std_msgs/Bool.h>
@@ -537,9 +538,14 @@ struct GraspPrimitiveServer::Impl {
     drain();
   }
 
+  /// A fault when the flag goes from true to false during a goal: a stream the bridge had
+  /// seen went stale. A false the node had not seen true before (the bridge's latched start-up
+  /// state, which a subscription connecting late delivers after a goal has started; or streams
+  /// still resuming after a reset) is no news: the controller watches its streams itself.
   void onSensorsOk(const std_msgs::Bool::ConstPtr& msg) {
+    const bool was_ok = sensors_ok;
     sensors_ok = msg->data;
-    if (!sensors_ok && active)
+    if (!sensors_ok && was_ok && active)
       sensorFault("hand/sensors_ok is false: the bridge reports a stale sensor stream");
   }
 
@@ -575,12 +581,12 @@ struct GraspPrimitiveServer::Impl {
     if (out.hand) {
       HandCommandStamped m = ToRos(*out.hand);
       m.header.stamp = ros::Time(std::max(0.0, nowS()));
-      hand_pub.publish(m);
+      hand_pub.publish(boost::make_shared<HandCommandStamped>(m));
     }
     if (out.wrist) {
       WristCommandStamped m = ToRos(*out.wrist, cfg.server.world_frame);
       m.header.stamp = ros::Time(std::max(0.0, nowS()));
-      wrist_pub.publish(m);
+      wrist_pub.publish(boost::make_shared<WristCommandStamped>(m));
       last_wrist_cmd = m;
     }
   }
@@ -626,12 +632,12 @@ struct GraspPrimitiveServer::Impl {
     if (hand) {
       hand->header.stamp = stamp;
       hand->lockstep_answer = batch;
-      hand_pub.publish(*hand);
+      hand_pub.publish(boost::make_shared<HandCommandStamped>(*hand));
     }
     if (send_wrist) {
       last_wrist_cmd->header.stamp = stamp;
       last_wrist_cmd->lockstep_answer = batch;
-      wrist_pub.publish(*last_wrist_cmd);
+      wrist_pub.publish(boost::make_shared<WristCommandStamped>(*last_wrist_cmd));
     }
   }
 
