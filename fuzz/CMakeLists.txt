@@ -155,7 +155,7 @@ target_link_libraries(rgp_fuzz_pkg PUBLIC ${ODE_LDFLAGS} ${LCM_LDFLAGS} ${YAML_C
   ${ROSCPP_SERIALIZATION_LIBRARY} ${ROSTIME_LIBRARY})
 
 # ---- the fuzz targets (names = directories under fuzz/corpus) ----
-set(RGP_FUZZ_TARGETS fuzz_lcm_decode fuzz_object_yaml fuzz_conditions_yaml fuzz_goal)
+set(RGP_FUZZ_TARGETS fuzz_lcm_decode fuzz_object_yaml fuzz_conditions_yaml fuzz_goal fuzz_sim_time)
 foreach(t ${RGP_FUZZ_TARGETS})
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} rgp_fuzz_pkg -fsanitize=fuzzer,${RGP_SANITIZE})

@@ -292,6 +292,62 @@ void goalSeeds() {
 
 }  // namespace
 
+// fuzz_sim_time: events of one byte (kind: 0 sensor, 1 SIM_STATE, 2 wrench, 3 /clock, 4 take)
+// and a stamp encoding (fuzz_sim_time.cpp nextUtime: 0 step of int8 ms, 1 step of int16 ms,
+// 2 zero, 3 raw int64, 4 repeat, 5 uint16 ms).
+void simTimeSeeds() {
+  const auto step = [](std::vector<uint8_t>* b, uint8_t kind, int8_t ms) {
+    b->push_back(kind);
+    b->push_back(0);
+    b->push_back(static_cast<uint8_t>(ms));
+  };
+  const auto zero = [](std::vector<uint8_t>* b, uint8_t kind) {
+    b->push_back(kind);
+    b->push_back(2);
+  };
+  const auto repeat = [](std::vector<uint8_t>* b, uint8_t kind) {
+    b->push_back(kind);
+    b->push_back(4);
+  };
+  // A running sim: sensors every ms, SIM_STATE every 20 ms, then a RESET (SIM_STATE at 0).
+  std::vector<uint8_t> run = {4};
+  for (int k = 0; k < 60; ++k) {
+    step(&run, 0, 1);
+    if (k % 20 == 19) step(&run, 1, 20);
+  }
+  zero(&run, 1);
+  step(&run, 0, -59);
+  write("fuzz_sim_time", "bridge_running_then_reset.bin", run);
+  // A frozen sensor stamp between advancing ones.
+  std::vector<uint8_t> frozen = {3};
+  for (int k = 0; k < 20; ++k) {
+    step(&frozen, 0, 5);
+    repeat(&frozen, 0);
+  }
+  write("fuzz_sim_time", "bridge_frozen_sensor.bin", frozen);
+  // The node: wrenches with a reordered and a late one, /clock back first, then the new scene.
+  std::vector<uint8_t> node = {5};
+  for (int k = 0; k < 30; ++k) step(&node, 2, 1);
+  step(&node, 2, -2);
+  step(&node, 2, 3);
+  step(&node, 3, 30);
+  zero(&node, 3);
+  step(&node, 2, 1);
+  step(&node, 2, -31);
+  step(&node, 2, 1);
+  write("fuzz_sim_time", "node_late_then_clock_back_first.bin", node);
+  // The new scene's wrenches before /clock: dropped, then replayed from the take.
+  std::vector<uint8_t> after = {5};
+  for (int k = 0; k < 30; ++k) step(&after, 2, 1);
+  step(&after, 2, -29);
+  step(&after, 2, 1);
+  step(&after, 3, 30);
+  zero(&after, 3);
+  after.push_back(4);
+  after.push_back(2);
+  write("fuzz_sim_time", "node_new_scene_before_clock.bin", after);
+}
+
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::cerr << "usage: make_seeds DIR\n";
@@ -301,6 +357,7 @@ int main(int argc, char** argv) {
   lcmSeeds();
   yamlSeeds();
   goalSeeds();
+  simTimeSeeds();
   std::cout << "make_seeds: wrote the seed corpora under " << g_root << "\n";
   return 0;
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -79,6 +80,22 @@ TEST(SimClock, WithoutSimStateOnlyALargeJumpIsAReset) {
   c.sensor(9'000 * kMs);  // 21 s back
   EXPECT_EQ(c.backs, 1);
   EXPECT_EQ(c.clock.now(), 9'000 * kMs);
+}
+
+// Any int64 comes off the wire: no overflow (fuzz_sim_time found now - utime overflowing for a
+// stamp near INT64_MIN after a positive one), and a negative first stamp is a stamp.
+TEST(SimClock, ExtremeAndNegativeStampsAreOrderedWithoutOverflow) {
+  ClockLog c;
+  c.sensor(-5);
+  EXPECT_EQ(c.clock.now(), -5);
+  c.sensor(-3);
+  EXPECT_EQ(c.clock.now(), -3);
+  c.sensor(2000);
+  c.sensor(std::numeric_limits<int64_t>::min() + 255);  // more than 20 s back, no SIM_STATE
+  EXPECT_EQ(c.backs, 1);
+  EXPECT_EQ(c.clock.now(), std::numeric_limits<int64_t>::min() + 255);
+  c.sensor(std::numeric_limits<int64_t>::max());
+  EXPECT_EQ(c.clock.now(), std::numeric_limits<int64_t>::max());
 }
 
 TEST(ResetDetector, LateReorderedAndDuplicatedWrenchesAreDroppedNotResets) {

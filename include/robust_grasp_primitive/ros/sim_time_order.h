@@ -46,8 +46,11 @@ class SimClock {
  public:
   /// A sensor packet (WRIST_FT, HAND_STATE, TACTILE) stamped `utime`. True if now() changed.
   bool onSensor(int64_t utime) {
-    if (now_ < 0 || utime > now_) return set(utime, false);
-    if (!have_sim_state_ && now_ - utime > kResetJumpUs) return set(utime, true);
+    if (!have_ || utime > now_) return set(utime, false);
+    // now_ - utime without overflow (utime < now_ here; any int64 can come off the wire)
+    if (!have_sim_state_ &&
+        static_cast<uint64_t>(now_) - static_cast<uint64_t>(utime) > static_cast<uint64_t>(kResetJumpUs))
+      return set(utime, true);
     return false;
   }
   /// A SIM_STATE stamped `utime`. True if now() changed.
@@ -56,21 +59,23 @@ class SimClock {
     have_sim_state_ = true;
     last_sim_state_ = utime;
     if (back) return set(utime, true);
-    if (now_ < 0 || utime > now_) return set(utime, false);
+    if (!have_ || utime > now_) return set(utime, false);
     return false;
   }
   /// Sim time (us); -1 before the first packet.
-  int64_t now() const { return now_; }
+  int64_t now() const { return have_ ? now_ : -1; }
   /// Whether the last change of now() was a step back (a reset).
   bool wentBack() const { return went_back_; }
 
  private:
   bool set(int64_t utime, bool back) {
+    have_ = true;
     now_ = utime;
     went_back_ = back;
     return true;
   }
-  int64_t now_ = -1;
+  bool have_ = false;
+  int64_t now_ = 0;
   int64_t last_sim_state_ = -1;
   bool have_sim_state_ = false;
   bool went_back_ = false;
