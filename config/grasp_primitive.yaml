@@ -28,7 +28,11 @@ robust:
   contact_force_n: 1.5
   contact_settle_s: 0.04
   contact_persist_s: 0.004
+  contact_hold_s: 0.15
+  contact_creep_speed_m_s: 0.002
+  max_contact_creep_m: 0.003
   y_aligned_lever_m: 0.012
+  x_align_start_lever_m: 0.06
   y_step_rad: 0.03490658503988659
   y_back_step_rad: 0.017453292519943295
   backoff_m: 0.005
@@ -53,6 +57,7 @@ robust:
   carried_push_s: 0.25
   settle_push_margin_n: 1.0
   z_aligned_rad: 0.04363323129985824
+  z_min_reduction: 0.5
   parallel_backoff_m: 0.005
   parallel_width_tolerance_m: 0.003
   centre_tolerance_m: 0.008
@@ -80,7 +85,7 @@ robust:
   max_parallel_retries: 3
   max_centring_moves: 2
   max_reflexes: 4
-  align_about_x: false
+  align_about_x: true
 naive:
   hand_max_fingertip_force_n: 15.0
   max_approach_distance_m: 0.5

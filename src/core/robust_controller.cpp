@@ -46,7 +46,11 @@ std::string RobustConfig::validate() const {
       {"contact_force_n", contact_force_n, 0.05, 50.0},
       {"contact_settle_s", contact_settle_s, 1e-3, 2.0},
       {"contact_persist_s", contact_persist_s, 0.0, 1.0},
+      {"contact_hold_s", contact_hold_s, 0.0, 2.0},
+      {"contact_creep_speed_m_s", contact_creep_speed_m_s, 1e-4, 0.5},
+      {"max_contact_creep_m", max_contact_creep_m, 0.0, 0.05},
       {"y_aligned_lever_m", y_aligned_lever_m, 1e-4, 0.2},
+      {"x_align_start_lever_m", x_align_start_lever_m, 0.0, 0.5},
       {"y_step_rad", y_step_rad, 1e-4, 0.5},
       {"y_back_step_rad", y_back_step_rad, 0.0, 0.5},
       {"backoff_m", backoff_m, 1e-4, 0.1},
@@ -73,6 +77,7 @@ std::string RobustConfig::validate() const {
       {"settle_push_margin_n", settle_push_margin_n, 0.0, 50.0},
       {"lost_confirm_s", lost_confirm_s, 0.0, 5.0},
       {"z_aligned_rad", z_aligned_rad, 1e-4, 0.5},
+      {"z_min_reduction", z_min_reduction, 0.0, 1.0},
       {"parallel_backoff_m", parallel_backoff_m, 1e-4, 0.05},
       {"parallel_width_tolerance_m", parallel_width_tolerance_m, 1e-4, 0.05},
       {"centre_tolerance_m", centre_tolerance_m, 1e-4, 0.1},
@@ -229,8 +234,12 @@ std::string RobustController::start(const GraspGoal& goal, double time_s) {
   strain_tared_ = false;
   reflexes_ = 0;
   z_done_ = parallel_done_ = parallel_pending_ = centring_done_ = false;
+  z_last_psi_ = z_turned_rad_ = 0.0;
+  last_missed_step_m_ = 0.0;
+  last_missed_dir_.setZero();
   // Nothing of a previous goal carries over.
-  last_y_direction_ = 0;
+  axis_direction_ = {0, 0};
+  axis_done_ = {false, false};
   align_axis_ = 0;
   push_since_s_ = -1.0;
   push_filtered_ = 0.0;
@@ -634,6 +643,7 @@ void RobustController::tickApproach(double t) {
   }
   if (contactPersists(t)) {
     motion_ = PalmMotion::hold(commanded_, t);
+    creep_spent_ = false;
     enter(Phase::kAlignY, t);
     return;
   }
@@ -643,64 +653,103 @@ void RobustController::tickApproach(double t) {
 }
 
 void RobustController::tickAlignY(double t) {
-  enum { kSettle = 0, kMeasure, kBackOff, kRetare, kReapproach };
+  enum { kSettle = 0, kMeasure, kBackOff, kRetare, kReapproach, kCreep };
   switch (sub_) {
     case kSettle:
+      // The push that stopped the approach is partly the impact: the arm's damping and the
+      // hand's inertia at approach speed. Once the arm has stopped, the hand rings on the
+      // wrist's compliance for a moment and may even lift off again. Let it come to rest
+      // before the torque is read (sub_start_s_: when the hold was commanded).
+      if (t - sub_start_s_ < cfg_.contact_hold_s) return;
       contact_acc_ = Wrench{};
       contact_samples_ = 0;
       sub_ = kMeasure;
       sub_start_s_ = t;
+      return;
+    case kCreep:
+      // Press on slowly until the contact pushes back steadily (bounded).
+      if (contactPersists(t)) {
+        motion_ = PalmMotion::hold(commanded_, t);
+        sub_ = kSettle;
+        sub_start_s_ = t;
+        return;
+      }
+      if (motion_.finished(t)) {
+        creep_spent_ = true;
+        sub_ = kSettle;
+        sub_start_s_ = t;
+      }
       return;
     case kMeasure: {
       contact_acc_.force_n += taredForce();
       contact_acc_.torque_nm += taredTorque();
       ++contact_samples_;
       if (t - sub_start_s_ < cfg_.contact_settle_s) return;
-      const Eigen::Vector3d f = contact_acc_.force_n / contact_samples_;
-      const Eigen::Vector3d tq = contact_acc_.torque_nm / contact_samples_;
+      Eigen::Vector3d f = contact_acc_.force_n / contact_samples_;
+      Eigen::Vector3d tq = contact_acc_.torque_nm / contact_samples_;
+      if (f.z() < cfg_.contact_force_n && !creep_spent_) {
+        // At rest the contact no longer pushes back as hard as it takes to count as one: a
+        // ratio of torque to so small a force is noisy, and a light object barely pressed
+        // says little. Creep on until it counts again.
+        moveTo(offsetInHandFrame(commanded_, Eigen::Vector3d(0, 0, cfg_.max_contact_creep_m)), t,
+               cfg_.contact_creep_speed_m_s);
+        push_since_s_ = -1.0;
+        creep_spent_ = true;  // one creep per touch
+        sub_ = kCreep;
+        return;
+      }
+      creep_spent_ = false;
+      if (f.z() < 0.5 * cfg_.contact_force_n) {
+        // Still no steady push after creeping on (stopping the creep rings the hand again and
+        // costs a little of it, hence half): the object gives way under the palm (it slides
+        // or tips). Its torque says nothing about alignment.
+        f.setZero();
+        tq.setZero();
+      }
       // A push Fz at hand x = d reads as torque_y = -d * Fz, and at hand y = d as
       // torque_x = +d * Fz: the levers of the contact along X and Y.
       const double lever_along_x = f.z() > 1e-6 ? -tq.y() / f.z() : 0.0;
       const double lever_along_y = f.z() > 1e-6 ? tq.x() / f.z() : 0.0;
       // The paper aligns about Y (the lever along the hand's X, the object's main axis).
-      // Our extension then aligns about X the same way (cfg_.align_about_x).
-      if (align_axis_ == 0 &&
-          (std::abs(lever_along_x) < cfg_.y_aligned_lever_m ||
-           status_.counters.y_alignment_corrections >= cfg_.max_y_corrections)) {
-        if (cfg_.align_about_x && std::abs(lever_along_y) >= cfg_.y_aligned_lever_m &&
-            status_.counters.x_alignment_corrections < cfg_.max_y_corrections) {
-          align_axis_ = 1;
-          last_y_direction_ = 0;
-        } else {
-          last_y_direction_ = 0;
-          startClose(t);
-          return;
-        }
-      } else if (align_axis_ == 1 &&
-                 (std::abs(lever_along_y) < cfg_.y_aligned_lever_m ||
-                  status_.counters.x_alignment_corrections >= cfg_.max_y_corrections)) {
-        last_y_direction_ = 0;
+      // Our extension (cfg_.align_about_x) aligns about X the same way: on each touch the axis
+      // whose lever is the larger (and above y_aligned_lever_m) gets the 2 deg step, so that a
+      // contact that moves to the other side of the palm as the hand turns is followed too.
+      const double levers[2] = {lever_along_x, lever_along_y};
+      const int done_count[2] = {status_.counters.y_alignment_corrections,
+                                 status_.counters.x_alignment_corrections};
+      int axis = -1;
+      for (int a = 0; a < 2; ++a) {
+        if (a == 1 && !cfg_.align_about_x) continue;
+        // About X only once a contact beyond the palm has shown the tilt: an open finger
+        // touching first (a palm resting tilted on a top is tolerated, as in the paper).
+        if (a == 1 && axis_direction_[1] == 0 &&
+            std::abs(levers[1]) < cfg_.x_align_start_lever_m)
+          continue;
+        if (axis_done_[a] || done_count[a] >= cfg_.max_y_corrections) continue;
+        if (std::abs(levers[a]) < cfg_.y_aligned_lever_m) continue;
+        if (axis < 0 || std::abs(levers[a]) > std::abs(levers[axis])) axis = a;
+      }
+      if (axis < 0) {
         startClose(t);
         return;
       }
-      const double lever = align_axis_ == 0 ? lever_along_x : lever_along_y;
+      align_axis_ = axis;
+      const double lever = levers[axis];
       const int direction = lever > 0.0 ? 1 : -1;
       // Contact at +x: turning +y lifts the +x side off the object. Contact at +y: turning -x
       // lifts the +y side.
-      const double sense = align_axis_ == 0 ? 1.0 : -1.0;
-      pending_axis_ = align_axis_ == 0 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX();
-      if (last_y_direction_ != 0 && direction != last_y_direction_) {
-        // The torque changed sign: we overshot. Rotate 1 deg back and go on (paper).
-        pending_rotation_rad_ = -sense * last_y_direction_ * cfg_.y_back_step_rad;
-        pending_final_ = align_axis_ == 1 || !cfg_.align_about_x;
-        if (!pending_final_) {
-          align_axis_ = 1;  // then check the other axis after this touch
-          last_y_direction_ = 0;
-        }
+      const double sense = axis == 0 ? 1.0 : -1.0;
+      pending_axis_ = axis == 0 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX();
+      if (axis_direction_[axis] != 0 && direction != axis_direction_[axis]) {
+        // The torque changed sign: we overshot. Rotate 1 deg back; this axis is aligned
+        // (paper). With the other axis aligned too (or not aligned at all), close after it.
+        pending_rotation_rad_ = -sense * axis_direction_[axis] * cfg_.y_back_step_rad;
+        axis_done_[axis] = true;
+        pending_final_ = !cfg_.align_about_x || axis_done_[1 - axis];
       } else {
         pending_rotation_rad_ = sense * direction * cfg_.y_step_rad;
         pending_final_ = false;
-        last_y_direction_ = direction;
+        axis_direction_[axis] = direction;
       }
       if (pending_axis_.x() != 0.0)
         ++status_.counters.x_alignment_corrections;
@@ -736,16 +785,15 @@ void RobustController::tickAlignY(double t) {
       if (contactPersists(t)) {
         motion_ = PalmMotion::hold(commanded_, t);
         if (pending_final_) {
-          last_y_direction_ = 0;
           startClose(t);
         } else {
           sub_ = kSettle;
+          sub_start_s_ = t;
         }
         return;
       }
       if (motion_.finished(t)) {
         // The object moved away from under the palm: close on what is there.
-        last_y_direction_ = 0;
         startClose(t);
       }
       return;
@@ -938,9 +986,16 @@ void RobustController::afterClose(double t) {
       lateral.y() = -1.0;
     else
       lateral.x() = missed == kF1 ? -1.0 : 1.0;
+    // The last move overshot if it now misses on the other side: the object lies between
+    // where the hand was and where it is. Go back half as far (a bisection), not the whole
+    // 5 cm again, which would only swap the two positions.
+    double step = cfg_.finger_missed_lateral_m;
+    if (last_missed_step_m_ > 0.0 && lateral.dot(last_missed_dir_) < -0.5)
+      step = 0.5 * last_missed_step_m_;
+    last_missed_dir_ = lateral;
+    last_missed_step_m_ = step;
     const Pose lifted = offsetInHandFrame(commanded_, Eigen::Vector3d(0, 0, -0.02));
-    startRegrasp(RegraspReason::kFingerMissed,
-                 offsetInHandFrame(lifted, cfg_.finger_missed_lateral_m * lateral), t);
+    startRegrasp(RegraspReason::kFingerMissed, offsetInHandFrame(lifted, step * lateral), t);
     return;
   }
 
@@ -954,12 +1009,28 @@ void RobustController::afterClose(double t) {
     // where it stopped says nothing about the object's face.
     const bool pushed_back =
         push_filtered_ >= cfg_.retreat_allowed_push_n + cfg_.settle_push_margin_n;
-    if (fingers_[kF1].contact && fingers_[kF2].contact && !pushed_back &&
-        std::abs(psi) > cfg_.z_aligned_rad &&
+    const bool on_sides = fingers_[kF1].contact && fingers_[kF2].contact && !pushed_back;
+    const Eigen::Vector3d pivot(0.0, objectOffsetY(), 0.0);
+    // On a flat face the turn removes the difference. If it has not shrunk (same sign, more
+    // than z_min_reduction of it left), F1 and F2 do not stand on a flat face square to the
+    // turn: a curved side, or a cylinder off centre along X, reads the same whatever the yaw,
+    // and more turns only wind the hand round it. Undo the turns and go on without them.
+    if (on_sides && status_.counters.z_alignment_corrections > 0 &&
+        std::abs(psi) > cfg_.z_aligned_rad && psi * z_last_psi_ > 0.0 &&
+        std::abs(psi) > cfg_.z_min_reduction * std::abs(z_last_psi_)) {
+      enter(Phase::kAlignZ, t);
+      z_done_ = true;
+      startRegrasp(RegraspReason::kZAlign,
+                   rotateInHandFrame(commanded_, Eigen::Vector3d::UnitZ(), -z_turned_rad_, pivot),
+                   t);
+      return;
+    }
+    if (on_sides && std::abs(psi) > cfg_.z_aligned_rad &&
         status_.counters.z_alignment_corrections < cfg_.max_z_corrections) {
       enter(Phase::kAlignZ, t);
       ++status_.counters.z_alignment_corrections;
-      const Eigen::Vector3d pivot(0.0, objectOffsetY(), 0.0);
+      z_last_psi_ = psi;
+      z_turned_rad_ += psi;
       startRegrasp(RegraspReason::kZAlign,
                    rotateInHandFrame(commanded_, Eigen::Vector3d::UnitZ(), psi, pivot), t);
       return;

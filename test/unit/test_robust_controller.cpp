@@ -82,6 +82,12 @@ double tiltAboutHandY(const Pose& ref, const Pose& pose) {
   return 2.0 * std::atan2(q.y(), q.w());
 }
 
+/// Tilt about the hand's own +X axis relative to `ref` (small combined rotations).
+double tiltAboutHandX(const Pose& ref, const Pose& pose) {
+  const Eigen::Quaterniond q = relativeRotation(ref, pose);
+  return 2.0 * std::atan2(q.x(), q.w());
+}
+
 /// `pose.position_m - ref.position_m` in `ref`'s hand frame.
 Eigen::Vector3d handFrameDelta(const Pose& ref, const Pose& pose) {
   return ref.orientation.inverse() * (pose.position_m - ref.position_m);
@@ -110,6 +116,17 @@ struct Scenario {
   double palm_stiffness_n_m = 20000.0;
   double palm_yield_n = 8.0;
   LeverFn lever_m = constantLever(0.0);
+  /// Lever (m) along hand Y of the contact (reads as torque_x = +lever * push), as a function
+  /// of the hand's tilt about its X axis and (second argument) about its Y axis.
+  std::function<double(double tilt_x_rad, double tilt_y_rad)> lever_y_m =
+      [](double, double) { return 0.0; };
+  /// > 0: when the palm meets the object, the wrist's force reading rings (the hand on the
+  /// wrist's compliance, struck at approach speed): an extra push along the approach axis of
+  /// this amplitude (N), decaying as exp(-t / impact_ring_tau_s) at impact_ring_hz, starting
+  /// with a push. The contact torque does not ring with it (it follows the contact force).
+  double impact_ring_n = 0.0;
+  double impact_ring_hz = 20.0;
+  double impact_ring_tau_s = 0.03;
   // Fingers: the proximal angle where each finger meets the object (kNoObject: closes on
   // nothing). Contact row on the pad (centroid of a 3 x 2 patch).
   std::array<double, 3> object_rad{{60.0 * kDeg, 60.0 * kDeg, 60.0 * kDeg}};
@@ -185,10 +202,11 @@ class FakeRobot {
       const Eigen::Vector3d world_support(
           0, 0, s_.hand_weight_n + (carrying_ ? s_.object_weight_n : 0.0) + drag_n_);
       w.wrench.force_n = palm_.orientation.inverse() * world_support + s_.ft_bias_n +
-                         Eigen::Vector3d(0, 0, push_) + noise3(s_.force_noise_n);
+                         Eigen::Vector3d(0, 0, push_ + ring_n_) + noise3(s_.force_noise_n);
       // A push Fz at hand x = d reads as torque_y = -d * Fz.
       w.wrench.torque_nm =
-          s_.ft_bias_nm + Eigen::Vector3d(0, -lever_now_ * push_, 0) + noise3(s_.torque_noise_nm);
+          s_.ft_bias_nm + Eigen::Vector3d(lever_y_now_ * push_, -lever_now_ * push_, 0) +
+          noise3(s_.torque_noise_nm);
       garble(w.wrench.force_n.z());
       garble(w.wrench.torque_nm.y());
       in.wrist = w;
@@ -342,8 +360,19 @@ class FakeRobot {
       pen = top_z_ - palm_z;
     }
     push_ = pen > 0 ? s_.palm_stiffness_n_m * pen : 0.0;
+    if (pen > 0 && !palm_touching_) ring_start_s_ = t_;
+    palm_touching_ = pen > 0;
+    ring_n_ = 0.0;
+    if (s_.impact_ring_n > 0.0 && ring_start_s_ >= 0.0) {
+      const double dt = t_ - ring_start_s_;
+      ring_n_ = s_.impact_ring_n * std::exp(-dt / s_.impact_ring_tau_s) *
+                std::sin(2.0 * M_PI * s_.impact_ring_hz * dt);
+    }
+    t_ += kDt;
     if (touching == 3) push_ += s_.touching_push_n;
     lever_now_ = s_.lever_m(tiltAboutHandY(s_.start_pose, palm_));
+    lever_y_now_ = s_.lever_y_m(tiltAboutHandX(s_.start_pose, palm_),
+                                tiltAboutHandY(s_.start_pose, palm_));
   }
 
  private:
@@ -375,7 +404,9 @@ class FakeRobot {
   Pose palm_;
   double top_z_ = 0.0;
   double push_ = 0.0;
-  double lever_now_ = 0.0;
+  double ring_n_ = 0.0, ring_start_s_ = -1.0, t_ = 0.0;
+  bool palm_touching_ = false;
+  double lever_now_ = 0.0, lever_y_now_ = 0.0;
   bool carrying_ = false;
   double last_palm_z_ = 0.0, drag_sign_ = 0.0, drag_n_ = 0.0;
   HandCommand cmd_;
@@ -761,6 +792,98 @@ TEST(RobustAlignY, RotatesInTwoDegreeStepsBacksOneDegreeOnSignChange) {
   }
 }
 
+TEST(RobustAlignY, ReadsTheContactTorqueOnlyAtRestAndCreepsOnToASteadyPush) {
+  // The push that stops the approach is partly impact: the wrist's reading rings for a while
+  // after it (the sim: -7.8 N to +1.3 N within 25 ms of box2's fingertip meeting the table).
+  // A torque-to-force ratio taken then is not the contact's lever. And a soft contact, struck
+  // and stopped at once, pushes back less at rest than it takes to count as a contact: the
+  // controller must press on slowly until it does before it reads the lever.
+  struct Case {
+    const char* name;
+    double stiffness_n_m;
+    LeverFn lever;
+    int corrections;
+    double final_tilt_deg;
+  };
+  const Case cases[] = {
+      // As in RotatesInTwoDegreeSteps: +2, +2, +2, then the flip: 1 deg back.
+      {"stiff, +30 mm, flips", 20000.0, leverFlippingAt(0.030, 5.5 * kDeg), 4, 5.0},
+      {"stiff, +10 mm: aligned", 20000.0, constantLever(0.010), 0, 0.0},
+      // 1000 N/m: stopped a few ms after the touch the palm has pressed in 0.2 mm: 0.2 N at rest.
+      {"soft, +30 mm, flips", 1000.0, leverFlippingAt(0.030, 5.5 * kDeg), 4, 5.0},
+      {"soft, -30 mm, flips", 1000.0, leverFlippingAt(-0.030, -5.5 * kDeg), 4, -5.0},
+  };
+  for (const Case& c : cases) {
+    Scenario s;
+    s.lever_m = c.lever;
+    s.palm_stiffness_n_m = c.stiffness_n_m;
+    s.impact_ring_n = 8.8;  // the sim arm's damping (220 N s/m) times the approach speed
+    Harness h(s);
+    double max_push_n = 0.0;
+    h.per_tick.push_back([&](Harness& hh) {
+      if (hh.ctrl.phase() == Phase::kAlignY) max_push_n = std::max(max_push_n, hh.robot.push());
+    });
+    ASSERT_EQ(h.start(robustGoal(s)), "") << c.name;
+    ASSERT_TRUE(h.runUntilPhase(Phase::kClose)) << c.name << ": " << join(h.phaseNames());
+    EXPECT_EQ(h.ctrl.status().counters.y_alignment_corrections, c.corrections) << c.name;
+    EXPECT_NEAR(
+        tiltAboutHandY(h.goal.start_pose, h.entries(Phase::kClose).front().commanded) / kDeg,
+        c.final_tilt_deg, 1e-6)
+        << c.name;
+    // Pressing on is slow and bounded: no harder than a few newtons.
+    EXPECT_LT(max_push_n, 6.0) << c.name;
+    ASSERT_TRUE(h.runToEnd()) << c.name;
+    EXPECT_TRUE(legalHistory(h.ctrl)) << c.name;
+    EXPECT_EQ(h.ctrl.status().outcome, Outcome::kSucceeded)
+        << c.name << ": " << h.ctrl.status().message;
+  }
+}
+
+TEST(RobustAlignY, AboutXTooEachTouchTurnsTheAxisOfTheLargerLeverUntilEachFlips) {
+  // align_about_x: a palm tilted about X touches first with an open finger on its +Y side
+  // (box2 under rot15_xz: a fingertip on the table, 155 mm out). Turning about X levels it; on
+  // the way the contact also shows a lever along X (the palm meets the box's top edge). Each
+  // axis is aligned until its torque flips, whichever shows first: X here, then Y. A palm
+  // merely resting tilted on a top (lever within the palm) starts no X alignment.
+  struct Case {
+    const char* name;
+    double lever_y_m;
+    int x_corrections, y_corrections;
+    double tilt_x_deg, tilt_y_deg;
+  };
+  const Case cases[] = {
+      // X: -2, -2, -2, flip: +1 (-5 deg). Then Y: +2, +2, flip: -1 (+3 deg).
+      {"finger 80 mm out", 0.080, 4, 3, -5.0, 3.0},
+      // 40 mm: on the palm (120 mm along Y). No X turn; and no lever along X appears.
+      {"palm 40 mm out", 0.040, 0, 0, 0.0, 0.0},
+  };
+  for (const Case& c : cases) {
+    Scenario s;
+    const double ly = c.lever_y_m;
+    s.lever_y_m = [ly](double tilt_x, double) { return tilt_x > -5.5 * kDeg ? ly : -ly; };
+    s.lever_m = constantLever(0.0);
+    RobustConfig cfg;
+    cfg.align_about_x = true;
+    Harness h(s, cfg);
+    const LeverFn along_x_once_level = leverFlippingAt(0.030, 3.5 * kDeg);
+    h.per_tick.push_back([&](Harness& hh) {
+      if (tiltAboutHandX(hh.goal.start_pose, hh.robot.palm()) < -3.0 * kDeg)
+        hh.robot.scenario().lever_m = along_x_once_level;
+    });
+    ASSERT_EQ(h.start(robustGoal(s)), "") << c.name;
+    ASSERT_TRUE(h.runUntilPhase(Phase::kClose)) << c.name << ": " << join(h.phaseNames());
+    EXPECT_EQ(h.ctrl.status().counters.x_alignment_corrections, c.x_corrections) << c.name;
+    EXPECT_EQ(h.ctrl.status().counters.y_alignment_corrections, c.y_corrections) << c.name;
+    const Pose& closing = h.entries(Phase::kClose).front().commanded;
+    EXPECT_NEAR(tiltAboutHandX(h.goal.start_pose, closing) / kDeg, c.tilt_x_deg, 0.05) << c.name;
+    EXPECT_NEAR(tiltAboutHandY(h.goal.start_pose, closing) / kDeg, c.tilt_y_deg, 0.05) << c.name;
+    ASSERT_TRUE(h.runToEnd()) << c.name;
+    EXPECT_TRUE(legalHistory(h.ctrl)) << c.name;
+    EXPECT_EQ(h.ctrl.status().outcome, Outcome::kSucceeded)
+        << c.name << ": " << h.ctrl.status().message;
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // 4. Reflexes
 
@@ -830,6 +953,41 @@ TEST(RobustReflexes, OneFingerMissedOpensMovesLaterallyAndProbesAgain) {
   ASSERT_NE(it, h.hands.end());
   for (int f = 0; f < 3; ++f) EXPECT_EQ(it->cmd.finger_position_rad[f], 0.0) << f;
   for (int f = 0; f < 3; ++f) EXPECT_EQ(it->cmd.finger_mode[f], HandCommand::FingerMode::kPosition);
+}
+
+TEST(RobustReflexes, FingerMissedOnTheOtherSideAfterTheMoveGoesBackHalfAsFar) {
+  // An object narrower than the F1-F2 knuckle spacing off centre along X (cylinder2 under
+  // trans40_x: 26 mm off, radius 32.5 mm): F2 closes past it. 5 cm toward F1 puts it off
+  // centre the other way and F1 misses; 5 cm back would only swap the two again.
+  Scenario s;
+  s.object_rad = {{60.0 * kDeg, kNoObject, 60.0 * kDeg}};
+  Harness h(s);
+  h.per_tick.push_back([](Harness& hh) {
+    const double dx = handFrameDelta(hh.goal.start_pose, hh.robot.palm()).x();
+    auto& rad = hh.robot.scenario().object_rad;
+    if (dx > 0.0375)
+      rad = {{kNoObject, 60.0 * kDeg, 60.0 * kDeg}};
+    else if (dx > 0.0125)
+      rad = {{60.0 * kDeg, 60.0 * kDeg, 60.0 * kDeg}};
+    else
+      rad = {{60.0 * kDeg, kNoObject, 60.0 * kDeg}};
+  });
+  ASSERT_EQ(h.start(robustGoal(s)), "");
+  ASSERT_TRUE(h.runToEnd());
+  const auto& st = h.ctrl.status();
+  EXPECT_TRUE(legalHistory(h.ctrl)) << join(h.phaseNames());
+  EXPECT_EQ(st.counters.reflex_finger_missed, 2);
+  EXPECT_EQ(st.outcome, Outcome::kSucceeded) << st.message << " | " << join(h.phaseNames());
+  const auto regrasps = h.entries(Phase::kRegrasp);
+  const auto tares = h.entries(Phase::kTare);
+  ASSERT_GE(regrasps.size(), 2u);
+  ASSERT_GE(tares.size(), 3u);
+  // F2 missed: +5 cm along X; then F1 missed: back 2.5 cm (each backed off 2 cm along -Z).
+  const Eigen::Vector3d d1 = handFrameDelta(regrasps[0].commanded, tares[1].commanded);
+  const Eigen::Vector3d d2 = handFrameDelta(regrasps[1].commanded, tares[2].commanded);
+  EXPECT_NEAR(d1.x(), h.ctrl.config().finger_missed_lateral_m, 1e-9);
+  EXPECT_NEAR(d2.x(), -0.5 * h.ctrl.config().finger_missed_lateral_m, 1e-9);
+  EXPECT_NEAR(d2.z(), -0.02, 1e-9);
 }
 
 TEST(RobustReflexes, AdductionSwitchesToSphericalPreshape) {
@@ -1533,6 +1691,27 @@ TEST(RobustAlignZ, TurnsByTheExtensionDifferenceUnlessTheFingersStandOnSomething
     EXPECT_NEAR(std::abs(aa.angle()), std::abs(psi), 0.5 * kDeg) << c.name;
     EXPECT_NEAR(std::abs(aa.axis().z()), 1.0, 1e-6) << c.name;
   }
+}
+
+TEST(RobustAlignZ, ADifferenceATurnDoesNotShrinkIsNoYawAndTheTurnIsUndone) {
+  // F1 and F2 stop at different extensions and turning the palm about Z does not change that:
+  // not a yawed flat face but a curved side (cylinder2 13 mm off centre along X: the Z turns
+  // of the old controller added up to 28 deg and the bottle was pushed over).
+  Scenario s;
+  s.object_rad = {{55.0 * kDeg, 65.0 * kDeg, 60.0 * kDeg}};
+  Harness h(s);
+  ASSERT_EQ(h.start(robustGoal(s)), "");
+  ASSERT_TRUE(h.runUntilPhase(Phase::kForceAdapt)) << join(h.phaseNames());
+  EXPECT_TRUE(legalHistory(h.ctrl));
+  const auto& c = h.ctrl.status().counters;
+  EXPECT_EQ(c.z_alignment_corrections, 1);  // one turn, then no more
+  EXPECT_EQ(h.count(Phase::kAlignZ), 2);     // the turn, and its undoing
+  // The turn was undone: the palm faces as it started; the preshape stays cylindrical.
+  const Eigen::AngleAxisd turn(relativeRotation(h.goal.start_pose, h.robot.palm()));
+  EXPECT_NEAR(turn.angle(), 0.0, 1e-6);
+  EXPECT_NEAR(h.robot.spread(), 0.0, 1e-9);
+  ASSERT_TRUE(h.runToEnd());
+  EXPECT_EQ(h.ctrl.status().outcome, Outcome::kSucceeded) << h.ctrl.status().message;
 }
 
 // For the lift each finger keeps its torque but may close only lift_closing_margin_rad further

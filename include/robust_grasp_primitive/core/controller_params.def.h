@@ -17,7 +17,11 @@
   X(contact_force_n) \
   X(contact_settle_s) \
   X(contact_persist_s) \
+  X(contact_hold_s) \
+  X(contact_creep_speed_m_s) \
+  X(max_contact_creep_m) \
   X(y_aligned_lever_m) \
+  X(x_align_start_lever_m) \
   X(y_step_rad) \
   X(y_back_step_rad) \
   X(backoff_m) \
@@ -42,6 +46,7 @@
   X(carried_push_s) \
   X(settle_push_margin_n) \
   X(z_aligned_rad) \
+  X(z_min_reduction) \
   X(parallel_backoff_m) \
   X(parallel_width_tolerance_m) \
   X(centre_tolerance_m) \

@@ -44,17 +44,30 @@ struct RobustConfig {
   double contact_force_n = 1.5;      ///< push along the approach axis that means contact
   double contact_settle_s = 0.04;    ///< average the contact wrench this long
   double contact_persist_s = 0.004;  ///< the push must last this long to count
+  /// Before the alignment reads the contact torque: hold still this long after the approach
+  /// stopped (the push that stopped it is partly impact, and the hand rings on the wrist).
+  double contact_hold_s = 0.15;
+  /// If the push at rest is then below contact_force_n, press on at this speed (slow enough
+  /// that the arm's damping reads under 1 N) until it counts as a contact again, at most
+  /// max_contact_creep_m; still below half contact_force_n after that: no correction.
+  double contact_creep_speed_m_s = 0.002;
+  double max_contact_creep_m = 0.003;
 
   // Y alignment (paper: back off, rotate 2 deg, touch again until the torque vanishes/flips)
   double y_aligned_lever_m = 0.012;  ///< |torque_y / force| below this: aligned
   double y_step_rad = 2.0 * M_PI / 180.0;
   double y_back_step_rad = 1.0 * M_PI / 180.0;
   int max_y_corrections = 12;  ///< per axis
-  /// Our extension, off by default (the paper aligns about Y only): after the Y alignment,
-  /// align about X the same way (a palm tilted about the object's main axis touches along one
-  /// long edge). Measured (seed 1): box1/box2 under rot15_x, rot20_x, rot15_xy 10/18 with it
-  /// vs 5/18 without, but the optimal condition drops from 45/50 to 42/50 (cylinders tip).
-  bool align_about_x = false;
+  /// Our extension of the paper's Y alignment, on by default: align about X the same way,
+  /// once a contact beyond the palm along Y (|lever| >= x_align_start_lever_m) shows that the
+  /// hand is tilted about X: an open finger on one side touches first (box2 under rot15_x: a
+  /// fingertip on the table 155 mm out, and the grasp that follows pushes the box away). From
+  /// then on, each touch turns the axis with the larger lever, until each axis's torque flips
+  /// or falls below y_aligned_lever_m. Measured on the paper protocol (seed 1 / seed 2, with
+  /// the other changes of this version): see the commit message.
+  bool align_about_x = true;
+  /// Half the palm's 120 mm along Y: a lever beyond it is a contact on an open finger.
+  double x_align_start_lever_m = 0.06;
   double backoff_m = 0.005;
 
   // Closing (compliant to the wrist)
@@ -90,6 +103,10 @@ struct RobustConfig {
 
   // Z alignment from the F1/F2 extension difference (cylindrical only)
   double z_aligned_rad = 2.5 * M_PI / 180.0;
+  /// A Z turn must leave less than this fraction of the F1/F2 extension difference (same
+  /// sign): otherwise the fingers are not on a flat face square to the turn (a curved side, a
+  /// cylinder off centre along X): the turns are undone and Z alignment ends.
+  double z_min_reduction = 0.5;
   int max_z_corrections = 3;
 
   // Parallel faces (width change after opening a little and moving back 5 mm)
@@ -298,7 +315,9 @@ class RobustController : public GraspController {
   double approach_travel_m_ = 0.0;
   Wrench contact_acc_;
   int contact_samples_ = 0;
-  int last_y_direction_ = 0;
+  std::array<int, 2> axis_direction_{};  ///< align: last step's sign, about Y / about X
+  std::array<bool, 2> axis_done_{};      ///< align: the torque flipped sign on this axis
+  bool creep_spent_ = false;  ///< align: this touch already crept on to a steady push
   double stopped_since_s_ = -1.0;
   double last_restart_s_ = 0.0;
   double retreat_total_m_ = 0.0;
@@ -309,6 +328,10 @@ class RobustController : public GraspController {
   bool parallel_done_ = false;
   double first_width_m_ = 0.0;
   bool z_done_ = false;
+  double z_last_psi_ = 0.0;    ///< the F1/F2 extension difference the last Z turn corrected
+  double z_turned_rad_ = 0.0;  ///< sum of the Z turns made
+  double last_missed_step_m_ = 0.0;  ///< finger-missed reflex: the last lateral move (0: none)
+  Eigen::Vector3d last_missed_dir_ = Eigen::Vector3d::Zero();  ///< ...and its direction
   bool centring_done_ = false;
   std::array<double, kNumFingers> torque_cmd_{};
   double last_force_step_s_ = 0.0;
