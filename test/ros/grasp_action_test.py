@@ -359,6 +359,10 @@ class FrozenWrist(unittest.TestCase):
         until the new scene runs (sim time restarted, before the freeze). /clock goes back
         once."""
         s = self.streams
+        # This node's /clock must be flowing before the RESET, or it cannot see the step back
+        # (a subscription connecting late saw only the new scene's clock: failed once in CI).
+        self.assertTrue(wait_until(lambda: (self.clock["last"] or 0.0) > 0.01, SERVER_WAIT_S),
+                        "no /clock past 0.01 s before the RESET")
         back_before = self.clock["back"]
         ok = self.control(SimControlRequest(command=SimControlRequest.PAUSE)).success
         req = SimControlRequest(command=SimControlRequest.RESET)
