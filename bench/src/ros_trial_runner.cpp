@@ -62,18 +62,12 @@ bool IsResetSceneFrame(const geometry_msgs::TransformStamped& t, const std::stri
   return t.header.stamp.toSec() <= 1e-3 && (p - setup.true_object_pose.position_m).norm() <= 1e-6;
 }
 
-namespace {
-
-/// Goals are stamped in wall time: sim time restarts at every RESET, and SimpleActionServer
-/// cancels a goal stamped before the last one it took (grasp_client.cpp says more).
 void setWallTime() {
   if (!ros::Time::isSimTime()) return;
   ros::Time wall_stamp;
   wall_stamp.fromNSec(ros::WallTime::now().toNSec());
   ros::Time::setNow(wall_stamp);
 }
-
-}  // namespace
 
 struct RosTrialRunner::Impl {
   explicit Impl(const RosRunnerConfig& c)

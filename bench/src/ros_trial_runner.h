@@ -36,6 +36,12 @@ SimControl::Request ResetForTrial(const sim::TrialSetup& setup);
 /// returns its last value.
 bool waitForWall(const std::function<bool()>& cond, double wall_s);
 
+/// Under use_sim_time, sets this process's ros::Time to the wall clock (no-op otherwise). Goals
+/// are stamped in wall time: sim time restarts at every RESET, and SimpleActionServer cancels a
+/// goal stamped before the last one it took (grasp_client.cpp says more). Call it before
+/// anything reads the time (actionlib's client waits for a valid one) and before each goal.
+void setWallTime();
+
 /// True for the first object frame of the scene ResetForTrial(setup) set up: `object_frame` in
 /// `world_frame` at sim time 0 (the paused sim's stamp) with the object exactly where RESET put
 /// it. /tf is one ordered stream from the bridge, so nothing of the old scene follows it; a

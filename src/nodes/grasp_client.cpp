@@ -121,7 +121,6 @@ void onWrench(const geometry_msgs::WrenchStamped::ConstPtr& m) {
   g_last_stamp = m->header.stamp.toSec();
 }
 
-
 const char* outcomeName(uint8_t o) { return rgp::toString(static_cast<rgp::Outcome>(o)); }
 
 }  // namespace
@@ -167,13 +166,7 @@ int main(int argc, char** argv) {
   }
   ros::NodeHandle nh;
   // Valid before anything reads the time (actionlib's client waits for a valid time).
-  const auto setWallTime = [] {
-    if (!ros::Time::isSimTime()) return;
-    ros::Time wall_stamp;
-    wall_stamp.fromNSec(ros::WallTime::now().toNSec());
-    ros::Time::setNow(wall_stamp);
-  };
-  setWallTime();
+  rgb::setWallTime();
   ros::AsyncSpinner spinner(2);
   spinner.start();
   ros::Subscriber sub = nh.subscribe(rio::kWristWrenchTopic, 100, onWrench);
@@ -256,7 +249,7 @@ int main(int argc, char** argv) {
   }
 
   // Sim time of the trial: from the reset (0) or from now.
-  setWallTime();
+  rgb::setWallTime();
   std::string phase;
   ac.sendGoal(
       goal, actionlib::SimpleActionClient<rgp::GraspPrimitiveAction>::SimpleDoneCallback(),
