@@ -493,6 +493,9 @@ struct GraspPrimitiveServer::Impl {
                "controllers see no finger stalled, no TorqueSwitch breakaway and the spread "
                "driven",
                kHandStatusTopic, kJointStatesBeforeNoStatusWarning, kJointStatesTopic);
+      // A goal that started before this was known (startGoal warns only once it is) is
+      // told now, so every goal run without hand/status says so.
+      if (active) warnGoalWithoutStatus();
     }
     if (hand_queue.size() >= kMaxQueuedHandStates) hand_queue.pop_front();
     hand_queue.push_back(h);
@@ -792,6 +795,12 @@ struct GraspPrimitiveServer::Impl {
              toString(goal.controller), toString(goal.preshape), goal.max_finger_force_n);
   }
 
+  void warnGoalWithoutStatus() const {
+    ROS_WARN("grasp_primitive: this goal runs without %s: no finger stalled, no TorqueSwitch "
+             "breakaway and the spread driven, as far as the controller knows",
+             kHandStatusTopic);
+  }
+
   /// Starts the accepted goal at sim time `t0` (the tick before the first controller step).
   void startGoal(double t0) {
     const GraspGoal goal = *pending_goal;
@@ -800,9 +809,7 @@ struct GraspPrimitiveServer::Impl {
       ROS_WARN("grasp_primitive: starting while hand/sensors_ok is false (streams resuming?); "
                "the controller watches its streams itself");
     if (!status_seen && joint_states_without_status >= kJointStatesBeforeNoStatusWarning)
-      ROS_WARN("grasp_primitive: this goal runs without %s: no finger stalled, no TorqueSwitch "
-               "breakaway and the spread driven, as far as the controller knows",
-               kHandStatusTopic);
+      warnGoalWithoutStatus();
     if (goal.controller == ControllerType::kRobust) {
       auto robust = std::make_unique<RobustController>(cfg.robust);
       seedPalmPose(goal.start_pose, t0, robust.get());
