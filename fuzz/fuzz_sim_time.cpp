@@ -6,10 +6,13 @@
 //   SimClock: now() changes only to the packet's stamp; it goes back only on a SIM_STATE
 //   older than the previous SIM_STATE, or, while no SIM_STATE has been seen, on a sensor stamp
 //   more than kResetJumpUs behind; wentBack() says whether the last change went back.
-//   ResetDetector: kTake never for a wrench older than the newest (unless armed), and makes the
-//   newest the larger of the two; kLate only for an older wrench, within kResetJumpS, with the
-//   newest unchanged; kReset makes the wrench the newest and disarms; /clock going back arms
-//   it or resets at once (no newest then); /clock never changes the newest otherwise.
+//   ResetDetector: kTake never for a wrench older than the newest, and makes the newest the
+//   larger of the two; kLate only for an older wrench, within kResetJumpS, with the newest
+//   unchanged, and while armed only for one stamped after the /clock plus kRestartWindowS;
+//   kReset only armed (an older wrench near the /clock, or one far past the newest at arming)
+//   or for a jump of more than kResetJumpS, makes the wrench the newest and disarms; /clock
+//   going back arms it (at its stamp) or resets at once (no newest then); /clock never
+//   changes the newest otherwise.
 //   LateSamples: never more than its capacity; takeNewScene returns the kept samples from the
 //   first stamped within kRestartWindowS of t0 on, in order, and empties it.
 #include <algorithm>
@@ -70,6 +73,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   int64_t sensor_u = 0, sim_state_u = 0, wrench_u = 0, clock_u = 0;
   bool have_sim_state = false, have_clock = false;
   int64_t last_sim_state = 0;
+  double armed_newest = 0.0;  // the detector's newest when /clock last armed it
   int counter = 0;
   for (int events = 0; events < 256 && !in.empty(); ++events) {
     const uint8_t kind = in.u8() % 6;
@@ -111,6 +115,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       const bool had = detector.haveNewest();
       const double newest = detector.newest();
       const bool armed = detector.armed();
+      const double armed_clock = detector.armedClock();
       if (!is_clock) {
         const rio::ResetDetector::Wrench w = detector.onWrench(t);
         const bool older = had && t < newest - 0.5e-6;
@@ -121,13 +126,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
             RGP_FUZZ_CHECK(detector.armed() == armed, at(u));
             break;
           case rio::ResetDetector::Wrench::kLate:
-            RGP_FUZZ_CHECK(older && !armed, at(u));
+            // Armed, an older wrench is late only when it is not near the /clock it went to.
+            RGP_FUZZ_CHECK(older && (!armed || t > armed_clock + rio::kRestartWindowS), at(u));
             RGP_FUZZ_CHECK(newest - t <= rio::kResetJumpS, at(u));
             RGP_FUZZ_CHECK(detector.newest() == newest, at(u));
             late.push(t, counter++);
             break;
           case rio::ResetDetector::Wrench::kReset:
-            RGP_FUZZ_CHECK(armed || (older && newest - t > rio::kResetJumpS), at(u));
+            RGP_FUZZ_CHECK((armed && ((older && t <= armed_clock + rio::kRestartWindowS) ||
+                                      t > armed_newest + rio::kRestartWindowS)) ||
+                               (older && newest - t > rio::kResetJumpS),
+                           at(u));
             RGP_FUZZ_CHECK(detector.newest() == t && !detector.armed(), at(u));
             break;
         }
@@ -138,6 +147,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           RGP_FUZZ_CHECK(had, at(u));
         } else if (c == rio::ResetDetector::Clock::kArmed) {
           RGP_FUZZ_CHECK(detector.armed() && had && detector.newest() == newest, at(u));
+          RGP_FUZZ_CHECK(detector.armedClock() == t, at(u));
+          armed_newest = newest;
         } else {
           RGP_FUZZ_CHECK(detector.haveNewest() == had && detector.armed() == armed, at(u));
           if (had) RGP_FUZZ_CHECK(detector.newest() == newest, at(u));

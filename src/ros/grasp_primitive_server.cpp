@@ -294,6 +294,8 @@ struct GraspPrimitiveServer::Impl {
     tf_buffer.clear();
     have_wrist_stamp = false;
     wrist_repeats = 0;
+    // The other streams' samples still on their way from the old scene are not the new one's.
+    for (StreamRestart& r : restarts) r.onReset(t);
     if (active) {
       finishWith(Outcome::kAborted, "simulator reset (sim time went backwards) during the goal",
                  true);
@@ -306,10 +308,38 @@ struct GraspPrimitiveServer::Impl {
   /// in case /clock says so after it.
   void dropLate(LateStream stream, double t, double newest) {
     ++late_dropped[stream];
-    ROS_WARN_THROTTLE(1.0, "grasp_primitive: %s: dropped a sample stamped %.6f s, older than the "
-                      "newest (%.6f s): late or reordered (%lld dropped so far)",
-                      kLateStreamTopics[stream], t, newest,
-                      static_cast<long long>(late_dropped[stream]));
+    if (!warnDropNow(stream)) return;
+    ROS_WARN("grasp_primitive: %s: dropped a sample stamped %.6f s, older than the newest "
+             "(%.6f s): late or reordered (%lld dropped so far)",
+             kLateStreamTopics[stream], t, newest, static_cast<long long>(late_dropped[stream]));
+  }
+
+  /// Throttled per stream, at most one warning a second each: with one throttle for all of
+  /// them (ROS_WARN_THROTTLE is per call site) the 1 kHz wrench took nearly every slot, and a
+  /// stream dropping fewer samples went unreported for seconds.
+  bool warnDropNow(LateStream stream) {
+    const SteadyClock::time_point now = SteadyClock::now();
+    if (have_drop_warning[stream] &&
+        std::chrono::duration<double>(now - last_drop_warning[stream]).count() < 1.0)
+      return false;
+    have_drop_warning[stream] = true;
+    last_drop_warning[stream] = now;
+    return true;
+  }
+
+  /// StreamRestart: joint states, hand/status or tactile of the scene before the reset that
+  /// arrive after the node took it. Dropped and counted with the late ones.
+  bool droppedFromOldScene(LateStream stream, double t) {
+    StreamRestart& r = restarts[stream];
+    if (!r.fromOldScene(t, reset_detector.haveNewest() ? reset_detector.newest() : r.resetAt()))
+      return false;
+    ++late_dropped[stream];
+    if (warnDropNow(stream))
+      ROS_WARN("grasp_primitive: %s: dropped a sample stamped %.6f s, from before the simulator "
+               "reset to %.3f s (%lld dropped so far)",
+               kLateStreamTopics[stream], t, r.resetAt(),
+               static_cast<long long>(late_dropped[stream]));
+    return true;
   }
 
   /// After a reset at sim time t0: the samples of the new scene that arrived before the reset
@@ -479,6 +509,7 @@ struct GraspPrimitiveServer::Impl {
       ROS_WARN_THROTTLE(1.0, "grasp_primitive: dropped hand/joint_states: %s", err.c_str());
       return;
     }
+    if (droppedFromOldScene(kLateJoints, h.time_s)) return;
     if (have_hand_stamp && h.time_s < last_hand_stamp_s - kTimeJumpS) {
       dropLate(kLateJoints, h.time_s, last_hand_stamp_s);
       late_joints.push(h.time_s, msg);
@@ -508,6 +539,7 @@ struct GraspPrimitiveServer::Impl {
       ROS_INFO("grasp_primitive: %s arrived; the hand flags are used from now on",
                kHandStatusTopic);
     status_seen = true;
+    if (droppedFromOldScene(kLateStatus, t)) return;
     if (have_status_stamp && t < last_status_stamp_s - kTimeJumpS) {
       dropLate(kLateStatus, t, last_status_stamp_s);
       late_status.push(t, msg);
@@ -528,6 +560,7 @@ struct GraspPrimitiveServer::Impl {
       ROS_WARN_THROTTLE(1.0, "grasp_primitive: dropped hand/tactile: %s", err.c_str());
       return;
     }
+    if (droppedFromOldScene(kLateTactile, f.time_s)) return;
     if (have_tactile_stamp && f.time_s < last_tactile_stamp_s - kTimeJumpS) {
       dropLate(kLateTactile, f.time_s, last_tactile_stamp_s);
       late_tactile.push(f.time_s, msg);
@@ -904,6 +937,10 @@ struct GraspPrimitiveServer::Impl {
   LateSamples<HandStatus::ConstPtr> late_status{kLateSamplesKept};
   LateSamples<TactileArray::ConstPtr> late_tactile{kLateSamplesKept};
   int64_t late_dropped[kNumLateStreams] = {0, 0, 0, 0};
+  bool have_drop_warning[kNumLateStreams] = {false, false, false, false};
+  SteadyClock::time_point last_drop_warning[kNumLateStreams];
+  /// Per stream (index LateStream; the wrench's is unused, ResetDetector places its restart).
+  StreamRestart restarts[kNumLateStreams];
 
   std::optional<WristCommandStamped> last_wrist_cmd;
   /// Lockstep, between the ticks the sim waits on: the latest hand command not yet sent, and

@@ -130,6 +130,47 @@ TEST(ResetDetector, ClockGoingBackFirstArmsTheNextOlderWrench) {
   EXPECT_EQ(d.onWrench(0.001), Wrench::kLate);  // the new scene's own late samples
 }
 
+// grasp_action_late_wrist.test, a RESET while the sim runs: /clock (its own connection) went
+// back before the old scene's last wrenches had all been handled, and one of them had been
+// reordered. Taken for the new scene's first, it made the node drop every wrench of the new
+// scene as older than 1.039 s: no tick, and in lockstep no answer, for 1 s of sim time.
+TEST(ResetDetector, AnOldScenesLateWrenchAfterTheClockWentBackIsNotTheNewScenesFirst) {
+  rio::ResetDetector d;
+  EXPECT_EQ(d.onClock(1.0, false), ClockV::kNothing);
+  for (int k = 1; k <= 1040; ++k) ASSERT_EQ(d.onWrench(k * 1e-3), Wrench::kTake);
+  EXPECT_EQ(d.onClock(0.0, false), ClockV::kArmed);
+  EXPECT_DOUBLE_EQ(d.armedClock(), 0.0);
+  EXPECT_EQ(d.onWrench(1.039), Wrench::kLate);   // reordered or delayed before the RESET
+  EXPECT_EQ(d.onWrench(1.041), Wrench::kTake);   // on its way from before the RESET
+  EXPECT_EQ(d.onWrench(1.0405), Wrench::kLate);
+  EXPECT_TRUE(d.armed());
+  EXPECT_EQ(d.onWrench(0.001), Wrench::kReset);  // the new scene's first
+  EXPECT_FALSE(d.armed());
+  EXPECT_EQ(d.onWrench(0.003), Wrench::kTake);
+  EXPECT_EQ(d.onWrench(0.002), Wrench::kLate);   // the new scene's own reordered one
+  EXPECT_DOUBLE_EQ(d.newest(), 0.003);
+  // /clock went back to 0.05 s (a throttled /clock): the new scene is at most 0.1 s past it.
+  for (int k = 4; k <= 900; ++k) ASSERT_EQ(d.onWrench(k * 1e-3), Wrench::kTake);
+  EXPECT_EQ(d.onClock(0.9, false), ClockV::kNothing);
+  EXPECT_EQ(d.onClock(0.05, false), ClockV::kArmed);
+  EXPECT_EQ(d.onWrench(0.16), Wrench::kLate);
+  EXPECT_EQ(d.onWrench(0.01), Wrench::kReset);
+}
+
+// A wrench more than kResetJumpS behind, after /clock had gone back already: the large-jump
+// reset must not swallow the /clock of the next reset (it swallows only a /clock still to come).
+TEST(ResetDetector, ALargeJumpWhileArmedLeavesTheNextClockResetAlone) {
+  rio::ResetDetector d;
+  EXPECT_EQ(d.onClock(30.0, false), ClockV::kNothing);
+  for (int k = 1; k <= 30; ++k) ASSERT_EQ(d.onWrench(k * 1.0), Wrench::kTake);
+  EXPECT_EQ(d.onClock(0.0, false), ClockV::kArmed);
+  EXPECT_EQ(d.onWrench(5.0), Wrench::kReset);  // 25 s behind, not near the /clock: the jump rule
+  EXPECT_EQ(d.onWrench(5.001), Wrench::kTake);
+  EXPECT_EQ(d.onClock(5.0, false), ClockV::kNothing);
+  EXPECT_EQ(d.onClock(0.0, false), ClockV::kArmed);  // a second RESET
+  EXPECT_EQ(d.onWrench(0.001), Wrench::kReset);
+}
+
 TEST(ResetDetector, ClockGoingBackAfterTheNewScenesFirstWrenchesResetsAtOnce) {
   rio::ResetDetector d;
   EXPECT_EQ(d.onClock(1.0, false), ClockV::kNothing);
@@ -186,4 +227,26 @@ TEST(LateSamples, KeepsTheNewScenesFromItsFirstSample) {
   EXPECT_EQ(late.size(), 4u);  // bounded: the oldest go
   EXPECT_TRUE(late.takeNewScene(0.0).empty());
   EXPECT_TRUE(late.empty());
+}
+
+// grasp_primitive_node's other streams after a reset: joint states of the old scene on their own
+// connection, arriving after the reset was taken, are dropped until the stream's first sample of
+// the new scene; then the usual rules apply.
+TEST(StreamRestart, DropsTheOldScenesSamplesUntilTheNewScenesFirst) {
+  rio::StreamRestart r;
+  EXPECT_FALSE(r.fromOldScene(1.035, 1.040));  // no reset yet: nothing to say
+  r.onReset(0.001);
+  EXPECT_TRUE(r.waiting());
+  EXPECT_TRUE(r.fromOldScene(1.035, 0.001));
+  EXPECT_TRUE(r.fromOldScene(1.040, 0.002));
+  EXPECT_FALSE(r.fromOldScene(0.005, 0.003));  // the new scene's first
+  EXPECT_FALSE(r.waiting());
+  EXPECT_FALSE(r.fromOldScene(1.045, 0.004));  // judged by the late-sample rule from here on
+  // The stream's first samples of the new scene were lost: a stamp the clock has nearly
+  // reached is taken.
+  r.onReset(0.0);
+  EXPECT_TRUE(r.fromOldScene(0.35, 0.2));
+  EXPECT_FALSE(r.fromOldScene(0.3, 0.25));
+  EXPECT_FALSE(r.waiting());
+  EXPECT_DOUBLE_EQ(r.resetAt(), 0.0);
 }

@@ -92,12 +92,22 @@ class ResetDetector {
 
   /// A wrench stamped `t` arrived. kTake: newer than or as new as the newest (a repeat: the
   /// node counts those). kLate: older, drop it. kReset: a reset, and `t` starts the new scene.
+  ///
+  /// Armed (/clock went back to c): the new scene starts at the first wrench that is older
+  /// than the newest and stamped within kRestartWindowS of c, or at one far newer than the
+  /// old scene's newest. An older wrench stamped later than that is the old scene's, late
+  /// (reordered or delayed before the reset, it arrived after /clock): it is dropped like any
+  /// late one. Taking it for the new scene's first would make the node drop every wrench of
+  /// the new scene as older than it, until the new scene's time passed the old one's.
   Wrench onWrench(double t) {
-    if (armed_ && ((have_newest_ && t < newest_ - kEps) || t > armed_newest_ + kRestartWindowS))
+    const bool older = have_newest_ && t < newest_ - kEps;
+    if (armed_ && ((older && t <= armed_clock_ + kRestartWindowS) ||
+                   t > armed_newest_ + kRestartWindowS))
       return restart(t);  // older: the new scene; far newer: a new scene already past the old
-    if (have_newest_ && t < newest_ - kEps) {
+    if (older) {
       if (newest_ - t > kResetJumpS) {
-        jump_reset_ = true;  // the /clock going back for it, if any comes, is not a second one
+        // The /clock going back for it, if any comes, is not a second one; armed, it came.
+        jump_reset_ = !armed_;
         return restart(t);
       }
       return Wrench::kLate;
@@ -130,10 +140,13 @@ class ResetDetector {
     }
     armed_ = true;
     armed_newest_ = newest_;
+    armed_clock_ = t;
     return Clock::kArmed;
   }
 
   bool armed() const { return armed_; }
+  /// Armed: the /clock stamp it went back to.
+  double armedClock() const { return armed_clock_; }
   bool haveNewest() const { return have_newest_; }
   double newest() const { return newest_; }
 
@@ -151,7 +164,41 @@ class ResetDetector {
   double clock_ = 0.0;
   bool armed_ = false;
   double armed_newest_ = 0.0;
+  double armed_clock_ = 0.0;
   bool jump_reset_ = false;
+};
+
+/// grasp_primitive_node, after a reset it has taken (at sim time t0): one of its other sensor
+/// streams (joint states, hand/status, tactile). Each travels on its own connection, so samples
+/// of the old scene can still arrive after the wrench or /clock that told the node of the
+/// reset. They are newer than any of the new scene, and taken they would make the stream drop
+/// its new scene's samples as late until the new scene's time passed them. A connection is in
+/// order: all of a stream's old-scene samples come before its first new-scene one. So until
+/// that one (stamped at or before t0 + kRestartWindowS) has come, a later stamp is from before
+/// the reset; unless the node's clock (its newest wrench) is within kRestartWindowS of it: then
+/// the stream's first samples of the new scene were lost, and this one is taken.
+class StreamRestart {
+ public:
+  void onReset(double t0) {
+    waiting_ = true;
+    t0_ = t0;
+  }
+  /// A sample stamped `t`, the node's clock at `now`: true if it is from before the reset
+  /// (drop it). The first false ends the wait.
+  bool fromOldScene(double t, double now) {
+    if (!waiting_) return false;
+    if (t <= t0_ + kRestartWindowS || t <= now + kRestartWindowS) {
+      waiting_ = false;
+      return false;
+    }
+    return true;
+  }
+  bool waiting() const { return waiting_; }
+  double resetAt() const { return t0_; }
+
+ private:
+  bool waiting_ = false;
+  double t0_ = 0.0;
 };
 
 /// The samples of one stream dropped as late since the last one taken, kept in arrival order
