@@ -289,13 +289,12 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/grasp_action_frozen_wrist.test
     DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)
   # Reordered, duplicated and delayed sensor messages (grasp_sim --faults): dropped and counted
-  # by the node, not taken for a reset; a RESET while a goal runs still ends it ABORTED.
-  # Not in run_tests until it is reliable: it failed 1 of 2 clean-clone CI runs in session 4, and
-  # with a wait for the node's RESET log added, 3 of 5 runs by hand (one RESET logged twice by
-  # the node; a goal that found no wrench to start on under the wrist faults; no late joint
-  # state counted). By hand:
-  #   rostest robust_grasp_primitive grasp_action_late_wrist.test
-  # The rules it covers are unit-tested in test_sim_time_order.
+  # by the node, not taken for a reset; a RESET while a goal runs still ends it ABORTED, and the
+  # node takes it at the new scene's first wrench. (Out of run_tests in session 4 as flaky; the
+  # causes, fixed, are in docs/hardening.md.) The rules it covers are unit-tested in
+  # test_sim_time_order.
+  add_rostest(test/ros/grasp_action_late_wrist.test
+    DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)
   # hand/sensors_ok: only a change from true to false during a goal is a fault.
   add_rostest(test/ros/grasp_action_sensors_ok.test
     DEPENDENCIES grasp_sim lcm_bridge grasp_primitive_node)

@@ -509,6 +509,57 @@ class LateSamples(unittest.TestCase):
         with self.lock:
             return self.clock["back"]
 
+    # The node takes a reset in onTimeJump, which logs exactly one "sim time went back to T s"
+    # per reset taken (T: the new scene's first stamp). Its INFO "/clock went back to ..." when
+    # /clock arms the reset also says "simulator reset", so that text cannot count resets. Logs
+    # reach this test on /rosout, a connection of their own: wait for them, never just read.
+    JUMP = re.compile(r"grasp_primitive: sim time went back to ([0-9.]+) s \(simulator reset\)")
+
+    def jumps(self):
+        with self.lock:
+            return [float(m.group(1)) for m in map(self.JUMP.match, self.logs) if m]
+
+    def reset_logs(self):
+        with self.lock:
+            return [m for m in self.logs if "reset" in m or "went back" in m]
+
+    def clock_now(self):
+        """Sim time from /clock: unlike the wrench stamps, it goes back only at a RESET."""
+        with self.lock:
+            return self.clock["last"]
+
+    def counts(self):
+        return self.clock_backs(), len(self.jumps())
+
+    def expect_new_scene(self, before, label):
+        """After one RESET (`before`: counts() just before it): /clock went back exactly once,
+        the new scene runs (/clock past 0.05 s after going back: no window to catch, which a
+        test process starved on a loaded host can miss), and the node took one reset."""
+        backs, resets = before
+        self.assertTrue(wait_until(lambda: self.clock_backs() > backs, 10.0),
+                        "%s: /clock did not go back" % label)
+        self.assertTrue(wait_until(lambda: self.clock_now() > 0.05, SERVER_WAIT_S),
+                        "%s: the reset scene did not start (/clock at %.3f s)"
+                        % (label, self.clock_now()))
+        self.assertEqual(self.clock_backs(), backs + 1,
+                         "%s: /clock went back %d times at one RESET"
+                         % (label, self.clock_backs() - backs))
+        self.expect_one_reset_into_the_new_scene(resets, label)
+
+    def expect_one_reset_into_the_new_scene(self, before, label):
+        """After one RESET: the node took exactly one reset, placed at the new scene's start."""
+        self.assertTrue(wait_until(lambda: len(self.jumps()) > before, 10.0),
+                        "%s: the node took no reset; its reset logs: %r"
+                        % (label, self.reset_logs()))
+        time.sleep(0.5)  # a second one, if any, would be logged within this
+        j = self.jumps()
+        self.assertEqual(len(j), before + 1, "%s: the node took %d resets for one RESET: %r"
+                         % (label, len(j) - before, self.reset_logs()))
+        # Stamped in the new scene, not at a late wrench of the old one (which would make the
+        # node drop the new scene's wrenches as older than that, until its time passed it).
+        self.assertLessEqual(j[-1], 0.1, "%s: the reset was taken at a wrench of the old scene: %r"
+                             % (label, self.reset_logs()))
+
     def reset(self, pause):
         req = SimControlRequest(command=SimControlRequest.RESET)
         req.object_name = "box2"
@@ -541,41 +592,43 @@ class LateSamples(unittest.TestCase):
                         "sensors never became ok")
         self.assertTrue(wait_until(lambda: self.clock["last"] is not None, SERVER_WAIT_S),
                         "no /clock")
-        backs = self.clock_backs()
+        before = self.counts()
+        backs, resets = before
         self.reset(pause=True)
-        self.assertTrue(wait_until(lambda: 0.05 < s.now() < 1.0, SERVER_WAIT_S),
-                        "the reset scene did not start (wrench stamp %.3f s)" % s.now())
-        self.assertTrue(wait_until(lambda: self.clock_backs() == backs + 1, 5.0),
-                        "/clock went back %d times at one RESET" % (self.clock_backs() - backs))
-        resets = len(self.node_logs("simulator reset"))
+        self.expect_new_scene(before, "RESET before the first goal")
         state, r = self.run_goal("first goal")
         self.assertEqual(r.outcome, GraspPrimitiveResult.TIMEOUT,
                          "state %s: %s" % (state, r.message))
         self.assertNotIn("reset", r.message)
         self.assertAlmostEqual(r.duration, self.GOAL_TIMEOUT_S, delta=0.05)
-        self.assertEqual(len(self.node_logs("simulator reset")), resets,
-                         "the node took a late sample for a reset: %r"
-                         % self.node_logs("simulator reset")[resets:])
-        # Counted: the node said what it dropped (its warning is throttled to 1/s per stream).
+        self.assertEqual(len(self.jumps()), resets + 1,
+                         "the node took a late sample for a reset: %r" % self.reset_logs())
+        # Counted: the node said what it dropped (its warning: at most 1/s per stream).
         def dropped(topic):
             return self.node_logs("grasp_primitive: %s: dropped a sample stamped" % topic)
         self.assertTrue(wait_until(lambda: dropped("wrist/wrench"), 5.0),
                         "no late wrist/wrench counted")
-        self.assertTrue(dropped("hand/joint_states"), "no late hand/joint_states counted")
+        self.assertTrue(wait_until(lambda: dropped("hand/joint_states"), 5.0),
+                        "no late hand/joint_states counted")
         self.assertEqual(self.clock_backs(), backs + 1, "/clock went back without a RESET")
         rospy.loginfo("late samples: %s; %s", dropped("wrist/wrench")[-1],
                       dropped("hand/joint_states")[-1])
 
     def test_2_a_reset_still_ends_the_running_goal(self):
-        s = self.streams
+        before = self.counts()
         self.reset(pause=True)
-        self.assertTrue(wait_until(lambda: 0.05 < s.now() < 1.0, SERVER_WAIT_S),
-                        "the reset scene did not start (wrench stamp %.3f s)" % s.now())
-        backs = self.clock_backs()
+        self.expect_new_scene(before, "RESET before the goal")
+        before = self.counts()
+        backs, resets = before
         g = self.goal()
         g.timeout = 10.0
-        self.client.send_goal(g)
-        self.assertTrue(wait_until(lambda: s.now() > 1.0, self.RESULT_WAIT_S), "no sim time")
+        fed = threading.Event()
+        self.client.send_goal(g, feedback_cb=lambda fb: fed.set())
+        # Started (the node's first feedback is at its start tick), and 1 s of sim time into it.
+        self.assertTrue(wait_until(fed.is_set, self.RESULT_WAIT_S), "the goal never started")
+        started = self.clock_now()
+        self.assertTrue(wait_until(lambda: self.clock_now() > started + 1.0, self.RESULT_WAIT_S),
+                        "no sim time")
         self.reset(pause=False)   # while running: wrenches of the old scene are still on their way
         self.assertTrue(self.client.wait_for_result(rospy.Duration(self.RESULT_WAIT_S)),
                         "no result after the RESET")
@@ -583,13 +636,15 @@ class LateSamples(unittest.TestCase):
         self.assertEqual(self.client.get_state(), GoalStatus.ABORTED, r.message)
         self.assertEqual(r.outcome, GraspPrimitiveResult.ABORTED, r.message)
         self.assertIn("simulator reset", r.message)
-        self.assertTrue(wait_until(lambda: self.clock_backs() == backs + 1, 5.0),
-                        "/clock went back %d times at one RESET" % (self.clock_backs() - backs))
+        # Old-scene wrenches (some reordered or delayed) may still have been on their way.
+        self.expect_new_scene(before, "RESET while the goal ran")
         # The node goes on in the new scene: the next goal runs to its own end.
         state, r = self.run_goal("goal after the reset")
         self.assertEqual(r.outcome, GraspPrimitiveResult.TIMEOUT, "state %s: %s" % (state, r.message))
         self.assertAlmostEqual(r.duration, self.GOAL_TIMEOUT_S, delta=0.05)
         self.assertEqual(self.clock_backs(), backs + 1, "/clock went back without a RESET")
+        self.assertEqual(len(self.jumps()), resets + 1,
+                         "the node took a late sample for a reset: %r" % self.reset_logs())
 
 
 def run_client(seed):
