@@ -874,7 +874,8 @@ TEST(RobustAlignY, AboutXTooEachTouchTurnsTheAxisOfTheLargerLeverUntilEachFlips)
     ASSERT_TRUE(h.runUntilPhase(Phase::kClose)) << c.name << ": " << join(h.phaseNames());
     EXPECT_EQ(h.ctrl.status().counters.x_alignment_corrections, c.x_corrections) << c.name;
     EXPECT_EQ(h.ctrl.status().counters.y_alignment_corrections, c.y_corrections) << c.name;
-    const Pose& closing = h.entries(Phase::kClose).front().commanded;
+    // A copy: entries() returns a temporary.
+    const Pose closing = h.entries(Phase::kClose).front().commanded;
     EXPECT_NEAR(tiltAboutHandX(h.goal.start_pose, closing) / kDeg, c.tilt_x_deg, 0.05) << c.name;
     EXPECT_NEAR(tiltAboutHandY(h.goal.start_pose, closing) / kDeg, c.tilt_y_deg, 0.05) << c.name;
     ASSERT_TRUE(h.runToEnd()) << c.name;

@@ -12,7 +12,9 @@
 //   - lcm_bridge's /clock (SimClock) moves forward with every stream and goes back only when
 //     SIM_STATE does;
 //   - the node (ResetDetector) takes a reset only when /clock goes back, and then only from
-//     the first wrench older than its clock;
+//     the first wrench older than its clock and stamped near the /clock (a late wrench of the
+//     old scene can arrive after /clock: it is dropped); the other streams drop their samples
+//     from before the reset that arrive after it (StreamRestart);
 //   - with no such sign, a stamp more than kResetJumpS behind the newest is also a reset.
 //     Nothing that late belongs to the running scene; grasp_sim delays a message by at most
 //     10 s. This is for a source without SIM_STATE or a node without /clock.
