@@ -8,7 +8,7 @@
 // the time other processes held the core; the thread CPU clock does not (it still grows
 // somewhat under load: caches and the core's other hardware thread are shared).
 //
-//   sim_bench [--seconds SIM_SECONDS] [--repeats N]
+//   sim_bench [--seconds SIM_SECONDS] [--repeats N] [--no-weld]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -82,6 +82,7 @@ constexpr const char* kBenchUdpmUrl = "udpm://239.255.76.67:7797?ttl=0";
 struct BenchOptions {
   double seconds = 10.0;
   int repeats = 3;
+  bool weld = true;
 };
 
 // ---- scenes -----------------------------------------------------------------------------------
@@ -244,12 +245,13 @@ double median(std::vector<double> v) {
 
 void usage(FILE* out) {
   std::fputs(
-      "usage: sim_bench [--seconds SIM_SECONDS] [--repeats N]\n"
+      "usage: sim_bench [--seconds SIM_SECONDS] [--repeats N] [--no-weld]\n"
       "  Times SimWorld::step() and the same loop with LCM publishing (grasp_sim --rate max)\n"
       "  over memq:// and over udpm:// (ttl=0, port 7797)\n"
       "  on the hand closed on box2, closed on cylinder2 and in free air.\n"
       "  --seconds S   simulated seconds timed per repeat (default 10)\n"
       "  --repeats N   repeats per scene and variant; the median is reported (default 3)\n"
+      "  --no-weld     step every joint always (physics.weld_still_hand false)\n"
       "  Each figure is given by the wall clock and by the thread's CPU clock; on a shared\n"
       "  machine the CPU clock is the one that says what one core would do.\n",
       out);
@@ -261,6 +263,10 @@ bool parseArgs(int argc, char** argv, BenchOptions* o) {
     if (a == "--help" || a == "-h") {
       usage(stdout);
       std::exit(0);
+    }
+    if (a == "--no-weld") {
+      o->weld = false;
+      continue;
     }
     if ((a == "--seconds" || a == "--repeats") && i + 1 < argc) {
       const std::string v = argv[++i];
@@ -298,7 +304,8 @@ int main(int argc, char** argv) {
   }
   try {
     const rgs::ObjectCatalog catalog = rgs::ObjectCatalog::builtin();
-    const rgs::SimParams params;  // defaults: sensor noise on, as grasp_sim runs
+    rgs::SimParams params;  // defaults: sensor noise on, as grasp_sim runs
+    params.physics.weld_still_hand = opts.weld;
     const int64_t steps = std::llround(opts.seconds / params.physics.step_s);
     const double sim_s = static_cast<double>(steps) * params.physics.step_s;
 
@@ -311,9 +318,10 @@ int main(int argc, char** argv) {
                                            {"step+lcm memq", runWorldStepWithLcm},
                                            {"step+lcm udpm", runWorldStepWithUdpm}};
 
-    std::printf("sim_bench: params %016llx, step %.4f s, %.1f sim s per repeat, %d repeats\n",
-                static_cast<unsigned long long>(params.hash()), params.physics.step_s, sim_s,
-                opts.repeats);
+    std::printf(
+        "sim_bench: params %016llx, step %.4f s, %.1f sim s per repeat, %d repeats, welding %s\n",
+        static_cast<unsigned long long>(params.hash()), params.physics.step_s, sim_s, opts.repeats,
+        opts.weld ? "on" : "off");
     for (const Scene& scene : scenes) {
       // Repeats are interleaved across the variants (repeat 1 of each, then repeat 2, ...) so
       // that a change in the machine's load mid-run weighs on every variant alike.
@@ -337,9 +345,10 @@ int main(int argc, char** argv) {
                                      gt.true_fingertip_force_n[2];
           std::printf(
               "  %-15s %-15s repeat %d: %6.1fx real time by wall clock, %6.1fx by thread CPU "
-              "(contacts %d -> %d, pad-object force %.1f N)\n",
+              "(contacts %d -> %d, pad-object force %.1f N, hand %s)\n",
               scene.name, variants[v].name, r + 1, sim_s / t.wall_s, sim_s / t.cpu_s,
-              contacts_before, gt.num_contacts, pad_force_n);
+              contacts_before, gt.num_contacts, pad_force_n,
+              world.handWelded() ? "welded" : "jointed");
           std::fflush(stdout);
         }
       }

@@ -21,6 +21,10 @@ Eigen::Matrix3d linkFrame(const Eigen::Vector3d& outward) {
 }
 
 constexpr double kStopFudgeFactor = 0.02;
+/// Steps every joint must stay still (and every motor hold) before the hand is welded.
+constexpr int kStillStepsToWeld = 20;
+/// Joint speed below which a joint counts as still (rad/s).
+constexpr double kStillSpeedRadS = 1e-3;
 
 double clamp(double v, double lo, double hi) {
   return std::min(hi, std::max(lo, v));
@@ -84,8 +88,9 @@ double hingeHeldAtStopTorque(dJointID hinge) {
   return 0.0;
 }
 
-HandModel::HandModel(dWorldID world, dSpaceID space, const HandParams& params, double step_s)
-    : params_(params), step_s_(step_s) {
+HandModel::HandModel(dWorldID world, dSpaceID space, const HandParams& params, double step_s,
+                     bool weld)
+    : weld_enabled_(weld), params_(params), step_s_(step_s) {
   createBodies(world, space);
   place(Eigen::Isometry3d::Identity());
 }
@@ -192,6 +197,10 @@ void HandModel::createBodies(dWorldID world, dSpaceID space) {
 }
 
 void HandModel::place(const Eigen::Isometry3d& world_T_palm) {
+  if (welded_) unweld();
+  still_steps_ = 0;
+  weld_contacts_.clear();
+  weld_forces_.clear();
   const OpenPose o = openPose(params_.geometry);
   setBodyPose(palm_, world_T_palm * o.palm);
   for (int f = 0; f < kNumFingers; ++f) {
@@ -216,6 +225,16 @@ void HandModel::place(const Eigen::Isometry3d& world_T_palm) {
 }
 
 void HandModel::setCommand(const HandCommand& cmd) {
+  const bool same = cmd.finger_mode == cmd_.finger_mode &&
+                    cmd.finger_position_rad == cmd_.finger_position_rad &&
+                    cmd.finger_velocity_rad_s == cmd_.finger_velocity_rad_s &&
+                    cmd.finger_torque_limit_nm == cmd_.finger_torque_limit_nm &&
+                    cmd.spread_mode == cmd_.spread_mode &&
+                    cmd.spread_position_rad == cmd_.spread_position_rad;
+  if (!same) {
+    if (welded_) unweld_requested_ = true;
+    still_steps_ = 0;
+  }
   for (int f = 0; f < kNumFingers; ++f) {
     const bool changed = cmd.finger_mode[f] != cmd_.finger_mode[f] ||
                          cmd.finger_position_rad[f] != cmd_.finger_position_rad[f] ||
@@ -394,6 +413,21 @@ void HandModel::fingerPostStep(int f) {
 }
 
 void HandModel::preStep() {
+  if (welded_ && unweld_requested_) unweld();
+  if (welded_) {
+    // The links' weight at their own centres (the palm body carries their mass).
+    dVector3 g;
+    dWorldGetGravity(dBodyGetWorld(palm_), g);
+    const Eigen::Vector3d palm_c = toEigen(dBodyGetPosition(palm_));
+    dBodyAddForceAtPos(palm_, params_.palm_mass_kg * g[0], params_.palm_mass_kg * g[1],
+                       params_.palm_mass_kg * g[2], palm_c.x(), palm_c.y(), palm_c.z());
+    for (const WeldLink& l : weld_links_) {
+      const Eigen::Vector3d c = bodyPose(palm_) * l.palm_T_body.translation();
+      dBodyAddForceAtPos(palm_, l.mass_kg * g[0], l.mass_kg * g[1], l.mass_kg * g[2], c.x(),
+                         c.y(), c.z());
+    }
+    return;
+  }
   for (int f = 0; f < kNumFingers; ++f) {
     fingerPreStep(f);
     drive_[f].distal_held_at_stop_nm = hingeHeldAtStopTorque(distal_joint_[f]);
@@ -402,7 +436,16 @@ void HandModel::preStep() {
 }
 
 void HandModel::postStep() {
+  if (welded_) {
+    readWeldedLoads();
+    return;
+  }
   for (int f = 0; f < kNumFingers; ++f) fingerPostStep(f);
+  if (weld_enabled_ && weldable()) {
+    if (++still_steps_ >= kStillStepsToWeld) weld();
+  } else {
+    still_steps_ = 0;
+  }
 }
 
 void HandModel::spreadPreStep() {
@@ -445,6 +488,17 @@ void HandModel::spreadPreStep() {
   }
 }
 
+void HandModel::addLinkForce(int finger, bool distal, const Eigen::Vector3d& f,
+                             const Eigen::Vector3d& p) {
+  if (welded_) {
+    dBodyAddForceAtPos(palm_, f.x(), f.y(), f.z(), p.x(), p.y(), p.z());
+    weld_forces_.push_back(WeldForce{2 * finger + (distal ? 1 : 0), f, p});
+    return;
+  }
+  still_steps_ = 0;  // a pushed link may move: not still
+  dBodyAddForceAtPos(linkBody(finger, distal), f.x(), f.y(), f.z(), p.x(), p.y(), p.z());
+}
+
 int HandModel::distalFingerOfGeom(dGeomID geom) const {
   for (int f = 0; f < kNumFingers; ++f)
     if (geoms_[2 + 2 * f] == geom) return f;
@@ -461,26 +515,242 @@ double HandModel::totalMassKg() const {
 }
 
 double HandModel::spreadRad() const {
+  if (welded_) return weld_spread_rad_;
   return 0.5 * (dJointGetHingeAngle(spread_joint_[0]) + dJointGetHingeAngle(spread_joint_[1]));
 }
 double HandModel::spreadVelocityRadS() const {
+  if (welded_) return 0.0;
   return 0.5 *
          (dJointGetHingeAngleRate(spread_joint_[0]) + dJointGetHingeAngleRate(spread_joint_[1]));
 }
 double HandModel::proximalRad(int f) const {
-  return dJointGetHingeAngle(proximal_joint_[f]);
+  return welded_ ? weld_qp_[f] : dJointGetHingeAngle(proximal_joint_[f]);
 }
 double HandModel::distalRad(int f) const {
-  return dJointGetHingeAngle(distal_joint_[f]);
+  return welded_ ? weld_qd_[f] : dJointGetHingeAngle(distal_joint_[f]);
 }
 double HandModel::proximalVelocityRadS(int f) const {
-  return dJointGetHingeAngleRate(proximal_joint_[f]);
+  return welded_ ? 0.0 : dJointGetHingeAngleRate(proximal_joint_[f]);
 }
 double HandModel::distalVelocityRadS(int f) const {
-  return dJointGetHingeAngleRate(distal_joint_[f]);
+  return welded_ ? 0.0 : dJointGetHingeAngleRate(distal_joint_[f]);
 }
 Eigen::Isometry3d HandModel::distalLinkPose(int f) const {
+  if (welded_) return bodyPose(palm_) * weld_links_[2 + 2 * f + 1].palm_T_body;
   return bodyPose(distal_[f]);
+}
+
+// ---- welding --------------------------------------------------------------------------------
+
+HandModel::WeldHold HandModel::weldHold(int f) const {
+  const HandGeometry& g = params_.geometry;
+  const FingerDrive& d = drive_[f];
+  if (std::abs(dJointGetHingeAngleRate(proximal_joint_[f])) > kStillSpeedRadS ||
+      std::abs(dJointGetHingeAngleRate(distal_joint_[f])) > kStillSpeedRadS)
+    return WeldHold::kNone;
+  // A held or stalled motor holds its joints through the worm gear.
+  if (d.stalled || cmd_.finger_mode[f] == HandCommand::FingerMode::kHold) return WeldHold::kGear;
+  if (cmd_.finger_mode[f] == HandCommand::FingerMode::kVelocity &&
+      cmd_.finger_velocity_rad_s[f] == 0.0)
+    return WeldHold::kGear;
+  // A motor still driving: the joint it drives is held by a stop, or by a load the motor
+  // cannot move (its torque limit, as the stall logic counts it).
+  const double target = commandedTargetRad(f);
+  if (!d.breakaway) {
+    const double qp = dJointGetHingeAngle(proximal_joint_[f]);
+    if (std::abs(target - qp) < 1e-3) return WeldHold::kGear;  // at its target
+    if ((target > qp && qp >= g.proximal_max_rad - 1e-3) ||
+        (target < qp && qp <= g.proximal_min_rad + 1e-3))
+      return WeldHold::kStop;
+    if (target > qp && d.proximal_load_nm >= 0.9 * torqueLimitNm(f)) return WeldHold::kLoad;
+    return WeldHold::kNone;
+  }
+  const double qd = dJointGetHingeAngle(distal_joint_[f]);
+  const double distal_target = brokenAwayDistalTargetRad(f, target);
+  if (std::abs(distal_target - qd) < 1e-3) return WeldHold::kGear;
+  if (distal_target > qd && qd >= g.distal_max_rad - 1e-3) return WeldHold::kStop;
+  if (distal_target > qd &&
+      d.distal_load_nm * params_.distal_gear_ratio >= 0.9 * torqueLimitNm(f))
+    return WeldHold::kLoad;
+  return WeldHold::kNone;
+}
+
+bool HandModel::weldable() const {
+  for (int f = 0; f < kNumFingers; ++f)
+    if (weldHold(f) == WeldHold::kNone) return false;
+  for (dJointID j : spread_joint_)
+    if (std::abs(dJointGetHingeAngleRate(j)) > kStillSpeedRadS) return false;
+  return true;
+}
+
+HandModel::WeldAxis HandModel::axisInPalm(dJointID hinge) const {
+  dVector3 axis, anchor;
+  dJointGetHingeAxis(hinge, axis);
+  dJointGetHingeAnchor(hinge, anchor);
+  const Eigen::Isometry3d palm_T_world = bodyPose(palm_).inverse();
+  WeldAxis a;
+  a.axis = palm_T_world.linear() * toEigen(axis);
+  a.anchor = palm_T_world * toEigen(anchor);
+  return a;
+}
+
+void HandModel::weld() {
+  // Everything the getters report, as it is now.
+  weld_spread_rad_ = spreadRad();
+  for (int f = 0; f < kNumFingers; ++f) {
+    weld_qp_[f] = dJointGetHingeAngle(proximal_joint_[f]);
+    weld_qd_[f] = dJointGetHingeAngle(distal_joint_[f]);
+    weld_proximal_axis_[f] = axisInPalm(proximal_joint_[f]);
+    weld_distal_axis_[f] = axisInPalm(distal_joint_[f]);
+  }
+  for (int k = 0; k < 2; ++k) weld_spread_axis_[k] = axisInPalm(spread_joint_[k]);
+  const Eigen::Isometry3d palm_T_world = bodyPose(palm_).inverse();
+  for (int f = 0; f < kNumFingers; ++f) {
+    for (int d = 0; d < 2; ++d) {
+      WeldLink& l = weld_links_[2 + 2 * f + d];
+      l.body = d ? distal_[f] : proximal_[f];
+      l.geom = geoms_[1 + 2 * f + d];
+      l.mass_kg = d ? params_.distal_mass_kg : params_.proximal_mass_kg;
+    }
+  }
+  for (int k = 0; k < 2; ++k) {
+    weld_links_[k].body = knuckle_[k];
+    weld_links_[k].geom = nullptr;
+    weld_links_[k].mass_kg = params_.knuckle_mass_kg;
+  }
+  for (WeldLink& l : weld_links_) {
+    l.palm_T_body = palm_T_world * bodyPose(l.body);
+    if (l.geom) {
+      const dReal* p = dGeomGetPosition(l.geom);
+      dQuaternion q;
+      dGeomGetQuaternion(l.geom, q);
+      const Eigen::Vector3d pos(p[0], p[1], p[2]);
+      dGeomSetBody(l.geom, palm_);
+      dGeomSetOffsetWorldPosition(l.geom, pos.x(), pos.y(), pos.z());
+      dGeomSetOffsetWorldQuaternion(l.geom, q);
+    }
+    dBodyDisable(l.body);
+  }
+  for (dJointID j : spread_joint_) dJointDisable(j);
+  for (int f = 0; f < kNumFingers; ++f) {
+    dJointDisable(proximal_joint_[f]);
+    dJointDisable(distal_joint_[f]);
+  }
+  // The palm body carries the whole hand's mass (as a box of the palm's size; the links'
+  // weight is applied at their own centres in preStep, ODE's gravity is off for it).
+  const HandGeometry& g = params_.geometry;
+  dMass m;
+  dMassSetBoxTotal(&m, totalMassKg(), g.palm_size_x_m, g.palm_size_y_m, g.palm_thickness_m);
+  dBodySetMass(palm_, &m);
+  dBodySetGravityMode(palm_, 0);
+  for (int f = 0; f < kNumFingers; ++f) {
+    weld_hold_[f] = weldHold(f);
+    drive_[f].distal_held_at_stop_nm = 0.0;
+  }
+  welded_ = true;
+  unweld_requested_ = false;
+  weld_contacts_.clear();
+  weld_forces_.clear();
+}
+
+void HandModel::unweld() {
+  const Eigen::Isometry3d world_T_palm = bodyPose(palm_);
+  const Eigen::Vector3d w = toEigen(dBodyGetAngularVel(palm_));
+  for (WeldLink& l : weld_links_) {
+    const Eigen::Isometry3d pose = world_T_palm * l.palm_T_body;
+    const Eigen::Vector3d p = pose.translation();
+    dBodySetPosition(l.body, p.x(), p.y(), p.z());
+    const Eigen::Quaterniond q(pose.linear());
+    dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
+    dBodySetQuaternion(l.body, dq);
+    dVector3 v;
+    dBodyGetPointVel(palm_, p.x(), p.y(), p.z(), v);
+    dBodySetLinearVel(l.body, v[0], v[1], v[2]);
+    dBodySetAngularVel(l.body, w.x(), w.y(), w.z());
+    dBodySetForce(l.body, 0, 0, 0);
+    dBodySetTorque(l.body, 0, 0, 0);
+    if (l.geom) {
+      dGeomClearOffset(l.geom);
+      dGeomSetBody(l.geom, l.body);  // back at the body's frame
+    }
+    dBodyEnable(l.body);
+  }
+  for (dJointID j : spread_joint_) dJointEnable(j);
+  for (int f = 0; f < kNumFingers; ++f) {
+    dJointEnable(proximal_joint_[f]);
+    dJointEnable(distal_joint_[f]);
+  }
+  const HandGeometry& g = params_.geometry;
+  dMass m;
+  dMassSetBoxTotal(&m, params_.palm_mass_kg, g.palm_size_x_m, g.palm_size_y_m,
+                   g.palm_thickness_m);
+  dBodySetMass(palm_, &m);
+  dBodySetGravityMode(palm_, 1);
+  welded_ = false;
+  unweld_requested_ = false;
+  still_steps_ = 0;
+  weld_contacts_.clear();
+  weld_forces_.clear();
+}
+
+void HandModel::contactAdded(dGeomID hand_geom, bool hand_is_body1, const dJointFeedback* fb,
+                             const dContactGeom& cg) {
+  if (!welded_ || !fb) return;
+  for (int f = 0; f < kNumFingers; ++f)
+    for (int d = 0; d < 2; ++d)
+      if (geoms_[1 + 2 * f + d] == hand_geom)
+        weld_contacts_.push_back(WeldContact{2 * f + d, hand_is_body1, fb, toEigen(cg.pos)});
+}
+
+void HandModel::readWeldedLoads() {
+  // Each joint carries the moments of the forces on the links beyond it about its axis: the
+  // contacts and the links' weight, opposing closing as the jointed model's feedback reads.
+  dVector3 gv;
+  dWorldGetGravity(dBodyGetWorld(palm_), gv);
+  const Eigen::Vector3d g = toEigen(gv);
+  std::array<double, kNumFingers> prox{}, dist{};
+  double spread = 0.0;
+  auto add = [&](int link, const Eigen::Vector3d& force, const Eigen::Vector3d& point) {
+    const int f = link / 2;
+    const bool distal = link % 2 == 1;
+    const Eigen::Isometry3d palm = bodyPose(palm_);
+    auto moment = [&](const WeldAxis& a) {
+      return (palm.linear() * a.axis).dot((point - palm * a.anchor).cross(force));
+    };
+    // The hinge's torque on its link balances the moment of the load on it.
+    prox[f] -= moment(weld_proximal_axis_[f]);
+    if (distal) dist[f] -= moment(weld_distal_axis_[f]);
+    if (f < 2) spread += moment(weld_spread_axis_[f]);
+  };
+  for (const WeldContact& c : weld_contacts_)
+    add(c.link, toEigen(c.hand_is_body1 ? c.fb->f1 : c.fb->f2), c.point);
+  for (const WeldForce& wf : weld_forces_) add(wf.link, wf.force, wf.point);
+  weld_forces_.clear();
+  for (int f = 0; f < kNumFingers; ++f) {
+    for (int d = 0; d < 2; ++d) {
+      const WeldLink& l = weld_links_[2 + 2 * f + d];
+      add(2 * f + d, l.mass_kg * g, bodyPose(palm_) * l.palm_T_body.translation());
+    }
+    drive_[f].proximal_load_nm = prox[f];
+    drive_[f].distal_load_nm = dist[f];
+  }
+  weld_spread_load_nm_ = spread;
+  // Loads the welded hand would not hold: a motor or the worm gear would give way, or a
+  // motor held back by its load would move on (with a margin below the 0.9 that welded it).
+  for (int f = 0; f < kNumFingers; ++f) {
+    if (std::abs(prox[f]) > params_.finger_hold_torque_nm ||
+        std::abs(dist[f]) > params_.finger_hold_torque_nm)
+      unweld_requested_ = true;
+    if (weld_hold_[f] == WeldHold::kLoad) {
+      const double load =
+          drive_[f].breakaway ? dist[f] * params_.distal_gear_ratio : prox[f];
+      if (load < 0.8 * torqueLimitNm(f)) unweld_requested_ = true;
+    }
+  }
+  const double spread_yield = spread_mode_ == HandCommand::SpreadMode::kFree
+                                  ? 2.0 * params_.spread_free_friction_nm
+                                  : params_.spread_max_torque_nm;
+  if (std::abs(spread) > spread_yield) unweld_requested_ = true;
 }
 
 }  // namespace sim

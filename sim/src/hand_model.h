@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <vector>
 
 #include <ode/ode.h>
 #include <Eigen/Geometry>
@@ -25,7 +26,9 @@ double hingeHeldAtStopTorque(dJointID hinge);
 
 class HandModel {
  public:
-  HandModel(dWorldID world, dSpaceID space, const HandParams& params, double step_s);
+  /// `weld`: weld the hand while nothing in it can move (PhysicsParams::weld_still_hand).
+  HandModel(dWorldID world, dSpaceID space, const HandParams& params, double step_s,
+            bool weld = true);
   ~HandModel();
   HandModel(const HandModel&) = delete;
   HandModel& operator=(const HandModel&) = delete;
@@ -40,6 +43,18 @@ class HandModel {
   void postStep();
 
   dBodyID palmBody() const { return palm_; }
+  /// Adds a force (world frame, N) at a world point to a finger link for the next step.
+  void addLinkForce(int finger, bool distal, const Eigen::Vector3d& force,
+                    const Eigen::Vector3d& point);
+  /// The contacts of the coming step: beginContacts() before the collision pass, then
+  /// contactAdded() for each contact joint on a hand geom, with the feedback ODE fills in during
+  /// the step (null when the world has none left).
+  void beginContacts() { weld_contacts_.clear(); }
+  void contactAdded(dGeomID hand_geom, bool hand_is_body1, const dJointFeedback* fb,
+                    const dContactGeom& cg);
+  /// True while the links ride on the palm body (see weld()).
+  bool welded() const { return welded_; }
+  bool isPalmGeom(dGeomID geom) const { return geom == geoms_[0]; }
   dBodyID linkBody(int f, bool distal) const { return distal ? distal_[f] : proximal_[f]; }
   /// Finger index whose distal link owns `geom`, or -1.
   int distalFingerOfGeom(dGeomID geom) const;
@@ -99,6 +114,55 @@ class HandModel {
   /// Position-servo a hinge toward `target_rad` with a speed bound and a torque bound.
   void servo(dJointID j, double angle_rad, double target_rad, double feedforward_rad_s,
              double max_speed_rad_s, double gain_1_s, double max_torque_nm);
+
+  // Welding. While nothing in the hand can move (every finger held or stalled, every joint
+  // still, no load near what its motor or the spread yields to), the links ride on the palm
+  // body as geometry and the eight hinges leave ODE's LCP, which is most of a step's cost with
+  // the hand closed on an object (docs/sim_parameters.md). The worm gears hold such a hand
+  // rigid anyway. Any new command, or a load the hand would yield to, undoes it.
+  struct WeldLink {
+    dBodyID body = nullptr;
+    dGeomID geom = nullptr;  ///< null for a knuckle
+    Eigen::Isometry3d palm_T_body = Eigen::Isometry3d::Identity();
+    double mass_kg = 0.0;
+  };
+  struct WeldAxis {
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ(), anchor = Eigen::Vector3d::Zero();  // palm
+  };
+  struct WeldContact {
+    int link;  ///< 2 * finger + (distal ? 1 : 0)
+    bool hand_is_body1;
+    const dJointFeedback* fb;
+    Eigen::Vector3d point;
+  };
+  struct WeldForce {
+    int link;
+    Eigen::Vector3d force, point;
+  };
+  /// What holds a still finger where it is: nothing (it may move), its worm gear (motor held,
+  /// stalled or at its target), a joint stop it is driven into, or a load its motor cannot
+  /// move.
+  enum class WeldHold { kNone, kGear, kStop, kLoad };
+  WeldHold weldHold(int f) const;
+  bool weldable() const;
+  void weld();
+  void unweld();
+  /// Loads of the step just taken from its contacts and the links' weight, while welded.
+  void readWeldedLoads();
+  WeldAxis axisInPalm(dJointID hinge) const;
+  bool weld_enabled_ = true;
+  bool welded_ = false;
+  bool unweld_requested_ = false;
+  int still_steps_ = 0;
+  std::array<WeldLink, 2 + 2 * kNumFingers> weld_links_{};
+  std::array<WeldAxis, kNumFingers> weld_proximal_axis_{}, weld_distal_axis_{};
+  std::array<WeldAxis, 2> weld_spread_axis_{};
+  std::array<WeldHold, kNumFingers> weld_hold_{};
+  double weld_spread_rad_ = 0.0;
+  double weld_spread_load_nm_ = 0.0;
+  std::array<double, kNumFingers> weld_qp_{}, weld_qd_{};
+  std::vector<WeldContact> weld_contacts_;
+  std::vector<WeldForce> weld_forces_;
 
   HandParams params_;
   double step_s_;

@@ -36,6 +36,7 @@ void forEachField(const SimParams& p, V& v) {
   v("physics.hard_contact_damping_n_s_m", ph.hard_contact_damping_n_s_m);
   v("physics.pad_friction", ph.pad_friction);
   v("physics.table_friction", ph.table_friction);
+  v("physics.weld_still_hand", ph.weld_still_hand);
 
   const HandGeometry& g = p.hand.geometry;
   v("hand.geometry.palm_size_x_m", g.palm_size_x_m);
@@ -120,7 +121,8 @@ void forEachField(const SimParams& p, V& v) {
 // listed above (LP64 / AArch64 layout: doubles and int64 8-byte aligned, int 4 bytes). Other ABIs
 // skip the check rather than give false alarms.
 #if defined(__x86_64__) || defined(__aarch64__)
-static_assert(sizeof(PhysicsParams) == 15 * 8, "PhysicsParams changed: update forEachField");
+static_assert(sizeof(PhysicsParams) == 16 * 8,  // 15 fields + a bool, padded
+              "PhysicsParams changed: update forEachField");
 static_assert(sizeof(HandGeometry) == 18 * 8, "HandGeometry changed: update forEachField");
 static_assert(sizeof(HandParams) == sizeof(HandGeometry) + 21 * 8,
               "HandParams changed: update forEachField");

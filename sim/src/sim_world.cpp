@@ -111,7 +111,7 @@ struct SimWorld::Impl {
   struct PadFeedback {
     int finger;
     bool pad_is_body1;
-    dJointID joint;
+    std::size_t feedback_index;
     Eigen::Vector3d world_point;
     bool with_object;
   };
@@ -146,7 +146,7 @@ void SimWorld::Impl::buildWorld() {
   space = dSimpleSpaceCreate(nullptr);
   contacts = dJointGroupCreate(0);
   table = dCreatePlane(space, 0, 0, 1, 0);
-  hand = std::make_unique<HandModel>(world, space, params.hand, ph.step_s);
+  hand = std::make_unique<HandModel>(world, space, params.hand, ph.step_s, ph.weld_still_hand);
   feedback.reserve(256);
   contact_buffer.resize(std::max(1, ph.max_contacts_per_pair));
 
@@ -280,8 +280,8 @@ void SimWorld::Impl::handlePair(dGeomID a, dGeomID b) {
   const bool soft = ka == GeomKind::kHandPad || kb == GeomKind::kHandPad ||
                     ka == GeomKind::kHandOther || kb == GeomKind::kHandOther;
   // The palm is hard; the finger links carry elastomer.
-  const bool palm_involved = (ka == GeomKind::kHandOther && dGeomGetBody(a) == hand->palmBody()) ||
-                             (kb == GeomKind::kHandOther && dGeomGetBody(b) == hand->palmBody());
+  // By geometry, not body: a welded hand's links are on the palm body too.
+  const bool palm_involved = hand->isPalmGeom(a) || hand->isPalmGeom(b);
   const bool pad_like = soft && !palm_involved;
   const double kp = pad_like ? ph.pad_contact_stiffness_n_m : ph.hard_contact_stiffness_n_m;
   const double kd = pad_like ? ph.pad_contact_damping_n_s_m : ph.hard_contact_damping_n_s_m;
@@ -307,14 +307,24 @@ void SimWorld::Impl::handlePair(dGeomID a, dGeomID b) {
     c.surface.soft_cfm = cfm;
     c.geom = cg[i];
     dJointID j = dJointCreateContact(world, contacts, &c);
-    dJointAttach(j, dGeomGetBody(a), dGeomGetBody(b));
+    const dBodyID b1 = dGeomGetBody(a);
+    dJointAttach(j, b1, dGeomGetBody(b));
     ++num_contacts;
-    const int pad_a = hand->distalFingerOfGeom(a);
-    const int pad_b = hand->distalFingerOfGeom(b);
-    if ((pad_a >= 0 || pad_b >= 0) && feedback.size() < feedback.capacity()) {
+    const bool hand_a = is_hand(ka);
+    if (!hand_a && !is_hand(kb)) continue;
+    const dGeomID hand_geom = hand_a ? a : b;
+    dJointFeedback* fb = nullptr;
+    if (feedback.size() < feedback.capacity()) {
       feedback.emplace_back();
-      dJointSetFeedback(j, &feedback.back());
-      pad_feedback.push_back(PadFeedback{pad_a >= 0 ? pad_a : pad_b, pad_a >= 0, j,
+      fb = &feedback.back();
+      dJointSetFeedback(j, fb);
+    }
+    // ODE swaps the bodies of a joint attached to none first: its f1 is then the hand's.
+    const bool hand_is_body1 = hand_a || b1 == nullptr;
+    hand->contactAdded(hand_geom, hand_is_body1, fb, cg[i]);
+    const int pad = hand->distalFingerOfGeom(hand_geom);
+    if (pad >= 0 && fb) {
+      pad_feedback.push_back(PadFeedback{pad, hand_is_body1, feedback.size() - 1,
                                          toEigen(cg[i].pos), object_involved});
     }
   }
@@ -325,6 +335,7 @@ void SimWorld::Impl::collide() {
   feedback.clear();
   pad_feedback.clear();
   num_contacts = 0;
+  hand->beginContacts();
   dSpaceCollide(space, this, &Impl::nearCallback);
 }
 
@@ -334,7 +345,7 @@ void SimWorld::Impl::readContacts() {
   true_tip_force.fill(0.0);
   for (std::size_t i = 0; i < pad_feedback.size(); ++i) {
     const PadFeedback& pf = pad_feedback[i];
-    const dJointFeedback& fb = feedback[i];
+    const dJointFeedback& fb = feedback[pf.feedback_index];
     const Eigen::Vector3d f_on_pad = toEigen(pf.pad_is_body1 ? fb.f1 : fb.f2);
     const Eigen::Isometry3d link = hand->distalLinkPose(pf.finger);
     const Eigen::Vector3d n = link.linear().col(2);
@@ -543,8 +554,11 @@ void SimWorld::applyPalmForce(const Eigen::Vector3d& f, const Eigen::Vector3d& p
 void SimWorld::applyFingerForce(int finger, bool distal, const Eigen::Vector3d& f,
                                 const Eigen::Vector3d& p) {
   if (finger < 0 || finger >= kNumFingers) return;
-  dBodyAddForceAtPos(impl_->hand->linkBody(finger, distal), f.x(), f.y(), f.z(), p.x(), p.y(),
-                     p.z());
+  impl_->hand->addLinkForce(finger, distal, f, p);
+}
+
+bool SimWorld::handWelded() const {
+  return impl_->hand->welded();
 }
 
 Pose SimWorld::distalLinkPose(int finger) const {

@@ -299,6 +299,80 @@ TEST(SimGrasp, HandClosedOnBox2At10NLiftsAndHoldsItFor10s) {
                                           std::to_string(tip[2]));
 }
 
+/// box2 closed on at 1 N m and lifted 0.15 m, as in the test above, then `hold_s` more.
+void closeLiftAndHold(SimWorld& w, double hold_s) {
+  const auto& box = catalog().get("box2");
+  w.reset(box, SimWorld::restingPose(box, 0, 0, 0), SimWorld::palmDownPose({0, 0, 0.125}, 0), 5);
+  run(w, 0.2);
+  w.setHandCommand(closeAll(1.0));
+  run(w, 2.0);
+  WristCommand lift;
+  lift.mode = WristCommand::Mode::kPose;
+  lift.target = SimWorld::palmDownPose({0, 0, 0.275}, 0);
+  lift.max_linear_speed_m_s = 0.1;
+  w.setWristCommand(lift);
+  run(w, 2.5 + hold_s);
+}
+
+TEST(SimWeld, AHandHeldStillOnAnObjectIsWeldedAndReadsAsTheJointedOne) {
+  SimParams welding = quietParams();
+  SimParams jointed = quietParams();
+  jointed.physics.weld_still_hand = false;
+  SimWorld a(welding, 5), b(jointed, 5);
+  closeLiftAndHold(a, 3.0);
+  closeLiftAndHold(b, 3.0);
+  EXPECT_TRUE(a.handWelded());
+  EXPECT_FALSE(b.handWelded());
+  const auto ga = a.groundTruth(), gb = b.groundTruth();
+  EXPECT_GT(ga.world_T_object.position_m.z(), 0.10);
+  // The same grasp: object in the palm within 1 mm, the wrist wrench, the grip forces, joint
+  // angles and strain gauges as the hand stepped with every joint.
+  EXPECT_LT((objectInPalm(ga) - objectInPalm(gb)).norm(), 0.001);
+  EXPECT_LT((ga.true_wrist_wrench.force_n - gb.true_wrist_wrench.force_n).norm(), 0.05);
+  EXPECT_LT((ga.true_wrist_wrench.torque_nm - gb.true_wrist_wrench.torque_nm).norm(), 0.01);
+  const auto ha = a.handState(), hb = b.handState();
+  for (int f = 0; f < rgp::kNumFingers; ++f) {
+    SCOPED_TRACE("F" + std::to_string(f + 1));
+    EXPECT_NEAR(ga.true_fingertip_force_n[f], gb.true_fingertip_force_n[f],
+                0.15 * gb.true_fingertip_force_n[f] + 0.2);
+    EXPECT_NEAR(ha.fingers[f].proximal_rad, hb.fingers[f].proximal_rad, 1e-3);
+    EXPECT_NEAR(ha.fingers[f].distal_rad, hb.fingers[f].distal_rad, 1e-3);
+    EXPECT_NEAR(ha.fingers[f].strain_torque_nm, hb.fingers[f].strain_torque_nm, 0.03);
+    EXPECT_EQ(ha.fingers[f].stalled, hb.fingers[f].stalled);
+    EXPECT_EQ(ha.fingers[f].breakaway, hb.fingers[f].breakaway);
+  }
+}
+
+TEST(SimWeld, ANewCommandOrALoadTheHandWouldYieldToUndoesIt) {
+  SimWorld w(quietParams(), 5);
+  closeLiftAndHold(w, 1.0);
+  ASSERT_TRUE(w.handWelded());
+  // The same command again changes nothing.
+  HandCommand same = closeAll(1.0);
+  w.setHandCommand(same);
+  w.step();
+  EXPECT_TRUE(w.handWelded());
+  // Opening F3: the next step has its joints back, and the finger moves.
+  HandCommand open = same;
+  open.finger_position_rad[rgp::kF3] = 0.0;
+  const double q0 = w.handState().fingers[rgp::kF3].proximal_rad;
+  w.setHandCommand(open);
+  run(w, 0.1);
+  EXPECT_FALSE(w.handWelded());
+  EXPECT_LT(w.handState().fingers[rgp::kF3].proximal_rad, q0 - 0.05);
+
+  // Welded again once still; then a push on a fingertip beyond what its worm gear holds.
+  SimWorld v(quietParams(), 5);
+  closeLiftAndHold(v, 1.0);
+  ASSERT_TRUE(v.handWelded());
+  const auto tip = v.distalLinkPose(rgp::kF1).toIsometry();
+  const Eigen::Vector3d normal = tip.linear().col(2);
+  v.applyFingerForce(rgp::kF1, true, -2000.0 * normal, tip.translation());
+  v.step();
+  v.step();
+  EXPECT_FALSE(v.handWelded());
+}
+
 TEST(SimDeterminism, SameSeedGivesBitIdenticalTrajectories) {
   auto trajectory = [](uint64_t seed) {
     SimWorld w(SimParams{}, seed);

@@ -33,6 +33,11 @@ struct PhysicsParams {
   double hard_contact_damping_n_s_m = 400.0;
   double pad_friction = 1.0;         ///< elastomer pads: used as min(pad, object) per contact
   double table_friction = 0.5;       ///< used as min(table, object)
+  /// While nothing in the hand can move (every motor holding or blocked, every joint still),
+  /// step its links as geometry of the palm body, without the eight hinges in the LCP: the
+  /// same hand held rigid by its worm gears, about 4x faster to step closed on an object
+  /// (docs/sim_parameters.md, "Welding"). false steps every joint always.
+  bool weld_still_hand = true;
 };
 
 struct HandParams {

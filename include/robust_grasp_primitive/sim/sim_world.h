@@ -89,6 +89,9 @@ class SimWorld {
   /// World pose of a finger's distal link (x along the link toward the tip, z = pad normal,
   /// origin at the link's centre). Ground truth, for tests.
   Pose distalLinkPose(int finger) const;
+  /// True while the hand is welded (PhysicsParams::weld_still_hand): nothing in it moves and
+  /// its links ride on the palm body. For tests and benchmarks.
+  bool handWelded() const;
   /// Adds an external force at a world point on the object for the next step.
   void applyObjectForce(const Eigen::Vector3d& force_n, const Eigen::Vector3d& world_point_m);
   /// Adds a fixed box (world pose, size) that the hand and object collide with. Returns its index.
