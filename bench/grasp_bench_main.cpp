@@ -5,11 +5,13 @@
 //               [--shard K/N] [--out DIR] [--objects FILE.yaml] [--conditions FILE.yaml]
 //   grasp_bench merge DIR|FILE... --out DIR
 //
-// Trials run in --jobs worker processes (fork). Each trial's seed comes from the bench seed and
+// Trials run in --jobs worker processes (fork), each handed the next trial as it finishes one.
+// Each trial's seed comes from the bench seed and
 // the trial's identity only, and rows are written in one canonical order (bench_report.h,
 // sortRows), so trials.csv is the same byte for byte whatever --jobs is, and the shards of a
 // --shard run merged with `grasp_bench merge` equal the unsharded run.
 #include <poll.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -363,19 +365,26 @@ void printTrialLine(const Job& job, const Row& row) {
   std::fflush(stdout);
 }
 
-/// Runs the jobs in `workers` forked processes; fills `rows` (by job index).
+/// Runs the jobs in `workers` forked processes; fills `rows` (by job index). The jobs are handed
+/// out one at a time, the next to whichever worker reports first, so that a worker that drew
+/// long trials does not leave the other idle at the end.
 bool runForked(const std::vector<Job>& jobs, uint64_t seed, int workers, std::vector<Row>& rows) {
   struct Worker {
     pid_t pid;
-    int fd;
+    int fd;       ///< results, worker -> parent
+    int task_fd;  ///< job indices, parent -> worker (closed: no more jobs)
     std::string buffer;
   };
   std::vector<Worker> ws;
   std::fflush(stdout);
   std::fflush(stderr);
+  // A worker that died must not kill the parent when it is handed its next job.
+  struct sigaction ignore {}, old_pipe {};
+  ignore.sa_handler = SIG_IGN;
+  sigaction(SIGPIPE, &ignore, &old_pipe);
   for (int k = 0; k < workers; ++k) {
-    int p[2];
-    if (pipe(p) != 0) {
+    int p[2], q[2];
+    if (pipe(p) != 0 || pipe(q) != 0) {
       std::perror("grasp_bench: pipe");
       return false;
     }
@@ -386,7 +395,24 @@ bool runForked(const std::vector<Job>& jobs, uint64_t seed, int workers, std::ve
     }
     if (pid == 0) {
       close(p[0]);
-      for (size_t i = static_cast<size_t>(k); i < jobs.size(); i += static_cast<size_t>(workers)) {
+      close(q[1]);
+      // The earlier workers' pipes: a copy held open here would keep their task pipe from
+      // ever reaching end of file.
+      for (const Worker& other : ws) {
+        close(other.fd);
+        close(other.task_fd);
+      }
+      for (;;) {
+        uint64_t i = 0;
+        size_t got = 0;
+        while (got < sizeof(i)) {
+          const ssize_t n = read(q[0], reinterpret_cast<char*>(&i) + got, sizeof(i) - got);
+          if (n < 0 && errno == EINTR) continue;
+          if (n <= 0) break;
+          got += static_cast<size_t>(n);
+        }
+        if (got < sizeof(i)) break;  // no more jobs
+        if (i >= jobs.size()) _exit(4);
         const std::string line = encode(i, runJob(jobs[i], seed, false));
         size_t off = 0;
         while (off < line.size()) {
@@ -400,8 +426,27 @@ bool runForked(const std::vector<Job>& jobs, uint64_t seed, int workers, std::ve
       _exit(0);
     }
     close(p[1]);
-    ws.push_back({pid, p[0], {}});
+    close(q[0]);
+    ws.push_back({pid, p[0], q[1], {}});
   }
+  size_t next_job = 0;
+  auto hand_out = [&](Worker& w) {
+    if (w.task_fd < 0) return;
+    if (next_job >= jobs.size()) {
+      close(w.task_fd);
+      w.task_fd = -1;
+      return;
+    }
+    const uint64_t i = next_job++;
+    size_t off = 0;
+    while (off < sizeof(i)) {
+      const ssize_t n = write(w.task_fd, reinterpret_cast<const char*>(&i) + off, sizeof(i) - off);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;  // the worker is gone; its exit status says so below
+      off += static_cast<size_t>(n);
+    }
+  };
+  for (Worker& w : ws) hand_out(w);
   // Read all pipes as data comes, so that no worker blocks on a full pipe.
   size_t open_fds = ws.size();
   while (open_fds > 0) {
@@ -423,6 +468,10 @@ bool runForked(const std::vector<Job>& jobs, uint64_t seed, int workers, std::ve
       if (n <= 0) {
         close(w.fd);
         w.fd = -1;
+        if (w.task_fd >= 0) {
+          close(w.task_fd);
+          w.task_fd = -1;
+        }
         --open_fds;
         continue;
       }
@@ -438,9 +487,11 @@ bool runForked(const std::vector<Job>& jobs, uint64_t seed, int workers, std::ve
         if (index >= rows.size()) continue;
         rows[index] = decodeCsv(line.substr(t1 + 1, t2 - t1 - 1), line.substr(t2 + 1));
         printTrialLine(jobs[index], rows[index]);
+        hand_out(w);
       }
     }
   }
+  sigaction(SIGPIPE, &old_pipe, nullptr);
   bool ok = true;
   for (const Worker& w : ws) {
     int status = 0;

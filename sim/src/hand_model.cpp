@@ -421,8 +421,9 @@ void HandModel::preStep() {
     const Eigen::Vector3d palm_c = toEigen(dBodyGetPosition(palm_));
     dBodyAddForceAtPos(palm_, params_.palm_mass_kg * g[0], params_.palm_mass_kg * g[1],
                        params_.palm_mass_kg * g[2], palm_c.x(), palm_c.y(), palm_c.z());
+    const Eigen::Isometry3d palm = bodyPose(palm_);
     for (const WeldLink& l : weld_links_) {
-      const Eigen::Vector3d c = bodyPose(palm_) * l.palm_T_body.translation();
+      const Eigen::Vector3d c = palm * l.palm_T_body.translation();
       dBodyAddForceAtPos(palm_, l.mass_kg * g[0], l.mass_kg * g[1], l.mass_kg * g[2], c.x(),
                          c.y(), c.z());
     }
@@ -710,10 +711,10 @@ void HandModel::readWeldedLoads() {
   const Eigen::Vector3d g = toEigen(gv);
   std::array<double, kNumFingers> prox{}, dist{};
   double spread = 0.0;
+  const Eigen::Isometry3d palm = bodyPose(palm_);
   auto add = [&](int link, const Eigen::Vector3d& force, const Eigen::Vector3d& point) {
     const int f = link / 2;
     const bool distal = link % 2 == 1;
-    const Eigen::Isometry3d palm = bodyPose(palm_);
     auto moment = [&](const WeldAxis& a) {
       return (palm.linear() * a.axis).dot((point - palm * a.anchor).cross(force));
     };
@@ -729,7 +730,7 @@ void HandModel::readWeldedLoads() {
   for (int f = 0; f < kNumFingers; ++f) {
     for (int d = 0; d < 2; ++d) {
       const WeldLink& l = weld_links_[2 + 2 * f + d];
-      add(2 * f + d, l.mass_kg * g, bodyPose(palm_) * l.palm_T_body.translation());
+      add(2 * f + d, l.mass_kg * g, palm * l.palm_T_body.translation());
     }
     drive_[f].proximal_load_nm = prox[f];
     drive_[f].distal_load_nm = dist[f];
