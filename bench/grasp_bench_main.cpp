@@ -89,6 +89,9 @@ const char* const kUsage =
     "  --set SECTION.FIELD=VALUE    override one threshold, e.g. --set robust.align_about_x=true\n"
     "                               (repeatable; applied after --controller-config)\n"
     "  --no-plots                   do not call scripts/plot_results.py\n"
+    "  --weld                       the sim welds a hand in which nothing can move (its links\n"
+    "                               ride on the palm body): faster, and trajectories differ a\n"
+    "                               little (docs/sim_parameters.md); in-process only\n"
     "  --trace                      print every controller phase change (use with --jobs 1)\n"
     "  --trace-period S             with --trace: also one line of state every S s of sim time\n"
     "                               (ground truth, joints, the controller's estimates)\n"
@@ -172,6 +175,8 @@ long long parseInt(const std::string& s, const std::string& option, long long mi
 
 /// --faults: set while parsing, before any worker is forked (sim/faults.h).
 rgs::FaultSpec g_faults;
+/// --weld: the sim welds a still hand (SimParams::physics.weld_still_hand).
+bool g_weld = false;
 double g_trace_period_s = 0.0;  ///< --trace-period
 
 Options parseArgs(int argc, char** argv) {
@@ -218,6 +223,8 @@ Options parseArgs(int argc, char** argv) {
       o.conditions_file = next();
     } else if (arg == "--no-plots") {
       o.plots = false;
+    } else if (arg == "--weld") {
+      g_weld = true;
     } else if (arg == "--controller") {
       o.controllers.clear();
       for (const auto& name : splitList(next(), arg)) {
@@ -297,6 +304,7 @@ rgb::TrialResult runJob(const Job& job, uint64_t bench_seed, bool trace) {
   if (trace) config.trace = stderr;
   config.trace_period_s = g_trace_period_s;
   config.faults = g_faults;
+  config.sim_params.physics.weld_still_hand = g_weld;
   try {
     const rgs::TrialSetup setup = rgs::makeTrial(*job.object, *job.condition, job.controller, seed,
                                                  config.sim_params.hand.geometry);

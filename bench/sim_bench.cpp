@@ -8,7 +8,7 @@
 // the time other processes held the core; the thread CPU clock does not (it still grows
 // somewhat under load: caches and the core's other hardware thread are shared).
 //
-//   sim_bench [--seconds SIM_SECONDS] [--repeats N] [--no-weld]
+//   sim_bench [--seconds SIM_SECONDS] [--repeats N] [--weld]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -82,7 +82,7 @@ constexpr const char* kBenchUdpmUrl = "udpm://239.255.76.67:7797?ttl=0";
 struct BenchOptions {
   double seconds = 10.0;
   int repeats = 3;
-  bool weld = true;
+  bool weld = false;
 };
 
 // ---- scenes -----------------------------------------------------------------------------------
@@ -245,13 +245,13 @@ double median(std::vector<double> v) {
 
 void usage(FILE* out) {
   std::fputs(
-      "usage: sim_bench [--seconds SIM_SECONDS] [--repeats N] [--no-weld]\n"
+      "usage: sim_bench [--seconds SIM_SECONDS] [--repeats N] [--weld]\n"
       "  Times SimWorld::step() and the same loop with LCM publishing (grasp_sim --rate max)\n"
       "  over memq:// and over udpm:// (ttl=0, port 7797)\n"
       "  on the hand closed on box2, closed on cylinder2 and in free air.\n"
       "  --seconds S   simulated seconds timed per repeat (default 10)\n"
       "  --repeats N   repeats per scene and variant; the median is reported (default 3)\n"
-      "  --no-weld     step every joint always (physics.weld_still_hand false)\n"
+      "  --weld        weld a still hand (physics.weld_still_hand; off by default)\n"
       "  Each figure is given by the wall clock and by the thread's CPU clock; on a shared\n"
       "  machine the CPU clock is the one that says what one core would do.\n",
       out);
@@ -264,8 +264,8 @@ bool parseArgs(int argc, char** argv, BenchOptions* o) {
       usage(stdout);
       std::exit(0);
     }
-    if (a == "--no-weld") {
-      o->weld = false;
+    if (a == "--weld") {
+      o->weld = true;
       continue;
     }
     if ((a == "--seconds" || a == "--repeats") && i + 1 < argc) {

@@ -36,7 +36,8 @@ void forEachField(const SimParams& p, V& v) {
   v("physics.hard_contact_damping_n_s_m", ph.hard_contact_damping_n_s_m);
   v("physics.pad_friction", ph.pad_friction);
   v("physics.table_friction", ph.table_friction);
-  v("physics.weld_still_hand", ph.weld_still_hand);
+  // Hashed only when on, so the default sim keeps the hash its results were filed with.
+  if (ph.weld_still_hand) v("physics.weld_still_hand", ph.weld_still_hand);
 
   const HandGeometry& g = p.hand.geometry;
   v("hand.geometry.palm_size_x_m", g.palm_size_x_m);

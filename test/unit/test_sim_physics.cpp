@@ -316,8 +316,8 @@ void closeLiftAndHold(SimWorld& w, double hold_s) {
 
 TEST(SimWeld, AHandHeldStillOnAnObjectIsWeldedAndReadsAsTheJointedOne) {
   SimParams welding = quietParams();
+  welding.physics.weld_still_hand = true;
   SimParams jointed = quietParams();
-  jointed.physics.weld_still_hand = false;
   SimWorld a(welding, 5), b(jointed, 5);
   closeLiftAndHold(a, 3.0);
   closeLiftAndHold(b, 3.0);
@@ -343,8 +343,14 @@ TEST(SimWeld, AHandHeldStillOnAnObjectIsWeldedAndReadsAsTheJointedOne) {
   }
 }
 
+SimParams weldingParams() {
+  SimParams p = quietParams();
+  p.physics.weld_still_hand = true;
+  return p;
+}
+
 TEST(SimWeld, ANewCommandOrALoadTheHandWouldYieldToUndoesIt) {
-  SimWorld w(quietParams(), 5);
+  SimWorld w(weldingParams(), 5);
   closeLiftAndHold(w, 1.0);
   ASSERT_TRUE(w.handWelded());
   // The same command again changes nothing.
@@ -362,7 +368,7 @@ TEST(SimWeld, ANewCommandOrALoadTheHandWouldYieldToUndoesIt) {
   EXPECT_LT(w.handState().fingers[rgp::kF3].proximal_rad, q0 - 0.05);
 
   // Welded again once still; then a push on a fingertip beyond what its worm gear holds.
-  SimWorld v(quietParams(), 5);
+  SimWorld v(weldingParams(), 5);
   closeLiftAndHold(v, 1.0);
   ASSERT_TRUE(v.handWelded());
   const auto tip = v.distalLinkPose(rgp::kF1).toIsometry();
