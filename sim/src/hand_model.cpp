@@ -595,6 +595,23 @@ HandModel::WeldAxis HandModel::axisInPalm(dJointID hinge) const {
   return a;
 }
 
+void HandModel::setJointsEnabled(bool enabled) {
+  auto set = [enabled](dJointID j) { enabled ? dJointEnable(j) : dJointDisable(j); };
+  for (dJointID j : spread_joint_) set(j);
+  for (int f = 0; f < kNumFingers; ++f) {
+    set(proximal_joint_[f]);
+    set(distal_joint_[f]);
+  }
+}
+
+void HandModel::setPalmMass(double mass_kg, bool gravity) {
+  const HandGeometry& g = params_.geometry;
+  dMass m;
+  dMassSetBoxTotal(&m, mass_kg, g.palm_size_x_m, g.palm_size_y_m, g.palm_thickness_m);
+  dBodySetMass(palm_, &m);
+  dBodySetGravityMode(palm_, gravity ? 1 : 0);
+}
+
 void HandModel::weld() {
   // Everything the getters report, as it is now.
   weld_spread_rad_ = spreadRad();
@@ -632,18 +649,10 @@ void HandModel::weld() {
     }
     dBodyDisable(l.body);
   }
-  for (dJointID j : spread_joint_) dJointDisable(j);
-  for (int f = 0; f < kNumFingers; ++f) {
-    dJointDisable(proximal_joint_[f]);
-    dJointDisable(distal_joint_[f]);
-  }
+  setJointsEnabled(false);
   // The palm body carries the whole hand's mass (as a box of the palm's size; the links'
   // weight is applied at their own centres in preStep, ODE's gravity is off for it).
-  const HandGeometry& g = params_.geometry;
-  dMass m;
-  dMassSetBoxTotal(&m, totalMassKg(), g.palm_size_x_m, g.palm_size_y_m, g.palm_thickness_m);
-  dBodySetMass(palm_, &m);
-  dBodySetGravityMode(palm_, 0);
+  setPalmMass(totalMassKg(), false);
   for (int f = 0; f < kNumFingers; ++f) {
     weld_hold_[f] = weldHold(f);
     drive_[f].distal_held_at_stop_nm = 0.0;
@@ -676,17 +685,8 @@ void HandModel::unweld() {
     }
     dBodyEnable(l.body);
   }
-  for (dJointID j : spread_joint_) dJointEnable(j);
-  for (int f = 0; f < kNumFingers; ++f) {
-    dJointEnable(proximal_joint_[f]);
-    dJointEnable(distal_joint_[f]);
-  }
-  const HandGeometry& g = params_.geometry;
-  dMass m;
-  dMassSetBoxTotal(&m, params_.palm_mass_kg, g.palm_size_x_m, g.palm_size_y_m,
-                   g.palm_thickness_m);
-  dBodySetMass(palm_, &m);
-  dBodySetGravityMode(palm_, 1);
+  setJointsEnabled(true);
+  setPalmMass(params_.palm_mass_kg, true);
   welded_ = false;
   unweld_requested_ = false;
   still_steps_ = 0;

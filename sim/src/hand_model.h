@@ -147,6 +147,9 @@ class HandModel {
   bool weldable() const;
   void weld();
   void unweld();
+  void setJointsEnabled(bool enabled);
+  /// The palm body's mass as a box of the palm's size; `gravity`: ODE applies its weight.
+  void setPalmMass(double mass_kg, bool gravity);
   /// Loads of the step just taken from its contacts and the links' weight, while welded.
   void readWeldedLoads();
   WeldAxis axisInPalm(dJointID hinge) const;
