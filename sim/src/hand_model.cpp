@@ -92,6 +92,17 @@ HandModel::HandModel(dWorldID world, dSpaceID space, const HandParams& params, d
                      bool weld)
     : weld_enabled_(weld), params_(params), step_s_(step_s) {
   createBodies(world, space);
+  // The links a weld puts on the palm body: knuckles (no geometry), then each finger's
+  // proximal and distal link.
+  for (int k = 0; k < 2; ++k)
+    weld_links_[k] = WeldLink{knuckle_[k], nullptr, Eigen::Isometry3d::Identity(),
+                              params_.knuckle_mass_kg};
+  for (int f = 0; f < kNumFingers; ++f) {
+    weld_links_[2 + 2 * f] = WeldLink{proximal_[f], geoms_[1 + 2 * f],
+                                      Eigen::Isometry3d::Identity(), params_.proximal_mass_kg};
+    weld_links_[3 + 2 * f] = WeldLink{distal_[f], geoms_[2 + 2 * f],
+                                      Eigen::Isometry3d::Identity(), params_.distal_mass_kg};
+  }
   place(Eigen::Isometry3d::Identity());
 }
 
@@ -623,19 +634,6 @@ void HandModel::weld() {
   }
   for (int k = 0; k < 2; ++k) weld_spread_axis_[k] = axisInPalm(spread_joint_[k]);
   const Eigen::Isometry3d palm_T_world = bodyPose(palm_).inverse();
-  for (int f = 0; f < kNumFingers; ++f) {
-    for (int d = 0; d < 2; ++d) {
-      WeldLink& l = weld_links_[2 + 2 * f + d];
-      l.body = d ? distal_[f] : proximal_[f];
-      l.geom = geoms_[1 + 2 * f + d];
-      l.mass_kg = d ? params_.distal_mass_kg : params_.proximal_mass_kg;
-    }
-  }
-  for (int k = 0; k < 2; ++k) {
-    weld_links_[k].body = knuckle_[k];
-    weld_links_[k].geom = nullptr;
-    weld_links_[k].mass_kg = params_.knuckle_mass_kg;
-  }
   for (WeldLink& l : weld_links_) {
     l.palm_T_body = palm_T_world * bodyPose(l.body);
     if (l.geom) {
@@ -735,7 +733,6 @@ void HandModel::readWeldedLoads() {
     drive_[f].proximal_load_nm = prox[f];
     drive_[f].distal_load_nm = dist[f];
   }
-  weld_spread_load_nm_ = spread;
   // Loads the welded hand would not hold: a motor or the worm gear would give way, or a
   // motor held back by its load would move on (with a margin below the 0.9 that welded it).
   for (int f = 0; f < kNumFingers; ++f) {

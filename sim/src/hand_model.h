@@ -162,7 +162,6 @@ class HandModel {
   std::array<WeldAxis, 2> weld_spread_axis_{};
   std::array<WeldHold, kNumFingers> weld_hold_{};
   double weld_spread_rad_ = 0.0;
-  double weld_spread_load_nm_ = 0.0;
   std::array<double, kNumFingers> weld_qp_{}, weld_qd_{};
   std::vector<WeldContact> weld_contacts_;
   std::vector<WeldForce> weld_forces_;
