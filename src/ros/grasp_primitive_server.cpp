@@ -342,6 +342,24 @@ struct GraspPrimitiveServer::Impl {
     return true;
   }
 
+  /// A hand-side sample (joint states, hand/status, tactile) stamped `t`: false when it is
+  /// dropped (from the scene before a reset, or older than the newest of its stream: kept in
+  /// `late` for a reset that may say otherwise); else the stream's newest stamp becomes `t`.
+  template <class Ptr>
+  bool admit(LateStream stream, double t, const Ptr& msg, LateSamples<Ptr>* late, bool* have,
+             double* newest) {
+    if (droppedFromOldScene(stream, t)) return false;
+    if (*have && t < *newest - kTimeJumpS) {
+      dropLate(stream, t, *newest);
+      late->push(t, msg);
+      return false;
+    }
+    late->clear();
+    *newest = t;
+    *have = true;
+    return true;
+  }
+
   /// After a reset at sim time t0: the samples of the new scene that arrived before the reset
   /// was known, through the callbacks again. The hand streams first, so that the wrenches'
   /// ticks find them.
@@ -509,15 +527,8 @@ struct GraspPrimitiveServer::Impl {
       ROS_WARN_THROTTLE(1.0, "grasp_primitive: dropped hand/joint_states: %s", err.c_str());
       return;
     }
-    if (droppedFromOldScene(kLateJoints, h.time_s)) return;
-    if (have_hand_stamp && h.time_s < last_hand_stamp_s - kTimeJumpS) {
-      dropLate(kLateJoints, h.time_s, last_hand_stamp_s);
-      late_joints.push(h.time_s, msg);
+    if (!admit(kLateJoints, h.time_s, msg, &late_joints, &have_hand_stamp, &last_hand_stamp_s))
       return;
-    }
-    late_joints.clear();
-    last_hand_stamp_s = h.time_s;
-    have_hand_stamp = true;
     if (!status_seen && joint_states_without_status < kJointStatesBeforeNoStatusWarning &&
         ++joint_states_without_status == kJointStatesBeforeNoStatusWarning) {
       ROS_WARN("grasp_primitive: no %s after %d %s (a bridge older than this node?): the "
@@ -539,17 +550,10 @@ struct GraspPrimitiveServer::Impl {
       ROS_INFO("grasp_primitive: %s arrived; the hand flags are used from now on",
                kHandStatusTopic);
     status_seen = true;
-    if (droppedFromOldScene(kLateStatus, t)) return;
-    if (have_status_stamp && t < last_status_stamp_s - kTimeJumpS) {
-      dropLate(kLateStatus, t, last_status_stamp_s);
-      late_status.push(t, msg);
+    if (!admit(kLateStatus, t, msg, &late_status, &have_status_stamp, &last_status_stamp_s))
       return;
-    }
-    late_status.clear();
     if (status_queue.size() >= kMaxQueuedStatuses) status_queue.pop_front();
     status_queue.push_back(*msg);
-    last_status_stamp_s = t;
-    have_status_stamp = true;
     drain();
   }
 
@@ -560,17 +564,11 @@ struct GraspPrimitiveServer::Impl {
       ROS_WARN_THROTTLE(1.0, "grasp_primitive: dropped hand/tactile: %s", err.c_str());
       return;
     }
-    if (droppedFromOldScene(kLateTactile, f.time_s)) return;
-    if (have_tactile_stamp && f.time_s < last_tactile_stamp_s - kTimeJumpS) {
-      dropLate(kLateTactile, f.time_s, last_tactile_stamp_s);
-      late_tactile.push(f.time_s, msg);
+    if (!admit(kLateTactile, f.time_s, msg, &late_tactile, &have_tactile_stamp,
+               &last_tactile_stamp_s))
       return;
-    }
-    late_tactile.clear();
     if (tactile_queue.size() >= kMaxQueuedTactileFrames) tactile_queue.pop_front();
     tactile_queue.push_back(f);
-    last_tactile_stamp_s = f.time_s;
-    have_tactile_stamp = true;
     drain();
   }
 
