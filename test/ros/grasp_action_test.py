@@ -107,6 +107,18 @@ class Streams(object):
             return self.sim_s
 
 
+def wall_stamped_client(id_prefix):
+    """A client whose goal ids are stamped in wall time (as preemption_storm.py): sim time
+    restarts at each RESET, and SimpleActionServer cancels (RECALLED) a goal stamped before the
+    last one."""
+    client = actionlib.SimpleActionClient("grasp_primitive", GraspPrimitiveAction)
+    counter = itertools.count()
+    client.action_client.manager._generate_id = lambda: GoalID(
+        id="%s-%d-%.6f" % (id_prefix, next(counter), time.time()),
+        stamp=rospy.Time.from_sec(time.time()))
+    return client
+
+
 def wait_until(cond, wall_s):
     end = time.time() + wall_s
     while time.time() < end and not rospy.is_shutdown():
@@ -317,13 +329,7 @@ class FrozenWrist(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("grasp_action_test", anonymous=True)
         cls.streams = Streams()
-        cls.client = actionlib.SimpleActionClient("grasp_primitive", GraspPrimitiveAction)
-        # Goal ids stamped in wall time (as preemption_storm.py): sim time restarts at each
-        # RESET, and SimpleActionServer cancels (RECALLED) a goal stamped before the last one.
-        counter = itertools.count()
-        cls.client.action_client.manager._generate_id = lambda: GoalID(
-            id="frozen-wrist-%d-%.6f" % (next(counter), time.time()),
-            stamp=rospy.Time.from_sec(time.time()))
+        cls.client = wall_stamped_client("frozen-wrist")
         assert cls.client.wait_for_server(rospy.Duration(SERVER_WAIT_S)), "no action server"
         rospy.wait_for_service("sim/control", SERVER_WAIT_S)
         cls.control = rospy.ServiceProxy("sim/control", SimControl)
@@ -473,11 +479,7 @@ class LateSamples(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("grasp_action_test", anonymous=True)
         cls.streams = Streams()
-        cls.client = actionlib.SimpleActionClient("grasp_primitive", GraspPrimitiveAction)
-        counter = itertools.count()
-        cls.client.action_client.manager._generate_id = lambda: GoalID(
-            id="late-samples-%d-%.6f" % (next(counter), time.time()),
-            stamp=rospy.Time.from_sec(time.time()))
+        cls.client = wall_stamped_client("late-samples")
         assert cls.client.wait_for_server(rospy.Duration(SERVER_WAIT_S)), "no action server"
         rospy.wait_for_service("sim/control", SERVER_WAIT_S)
         cls.control = rospy.ServiceProxy("sim/control", SimControl)
