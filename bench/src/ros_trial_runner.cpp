@@ -89,6 +89,11 @@ struct RosTrialRunner::Impl {
     double time_to_lift_s = -1.0;
     bool judging = false;  ///< in the hold: the object must stay up
     double hold_start_s = 0.0;
+    double hold_end_s = 0.0;
+    /// The first object frame at or after hold_end_s: the hold's end, as in-process. Taken in
+    /// onTf, not when the waiting thread next looks (by then later frames may have come).
+    double end_t = -1.0;
+    double end_z = 0.0;
     bool held = true;
     bool counting_commands = false;
     double peak_commanded_force_n = 0.0;
@@ -109,8 +114,13 @@ struct RosTrialRunner::Impl {
       watch.last_t = stamp;
       watch.z = p.z();
       if (watch.time_to_lift_s < 0.0 && p.z() >= watch.lifted_z) watch.time_to_lift_s = stamp;
-      if (watch.judging && stamp >= watch.hold_start_s && p.z() < watch.lifted_z)
-        watch.held = false;
+      if (watch.judging && watch.end_t < 0.0) {
+        if (stamp >= watch.hold_start_s && p.z() < watch.lifted_z) watch.held = false;
+        if (stamp >= watch.hold_end_s - 1e-9) {
+          watch.end_t = stamp;
+          watch.end_z = p.z();
+        }
+      }
     }
   }
 
@@ -210,10 +220,12 @@ struct RosTrialRunner::Impl {
       watch.counting_commands = false;
       watch.judging = true;
       watch.hold_start_s = done_s;
+      watch.hold_end_s = done_s + config.hold_s;
+      watch.end_t = -1.0;
     }
     const double end_s = done_s + config.hold_s;
     // The slowest full stack seen runs at ~1x; 4x the hold in wall time is a stalled stack.
-    if (!waitForWall([&] { return locked([&] { return watch.last_t >= end_s - 1e-9; }); },
+    if (!waitForWall([&] { return locked([&] { return watch.end_t >= 0.0; }); },
                  std::max(30.0, 4.0 * config.hold_s))) {
       r.message += " [transport ros: the hold did not reach " + std::to_string(end_s) +
                    " s of sim time; not judged]";
@@ -221,9 +233,9 @@ struct RosTrialRunner::Impl {
       return r;
     }
     std::lock_guard<std::mutex> lock(mutex);
-    r.success = watch.held && watch.z >= watch.lifted_z;
+    r.success = watch.held && watch.end_z >= watch.lifted_z;
     r.time_to_lift_s = watch.time_to_lift_s;
-    r.sim_time_s = watch.last_t;
+    r.sim_time_s = watch.end_t;
     r.peak_commanded_force_n = watch.peak_commanded_force_n;
     watch.judging = false;
     return r;
