@@ -420,7 +420,11 @@ class FrozenWrist(unittest.TestCase):
         self.assertGreaterEqual(frozen_stamp, self.FREEZE_AT_S - 1.5 * self.WRIST_PERIOD_S,
                                 "%s: ended before the freeze: %s" % (label, r.message))
         self.assertLess(frozen_stamp, self.FREEZE_AT_S, label)
-        self.assertGreaterEqual(hand_at_result, self.FREEZE_AT_S, label)
+        # The joint states went on past the freeze. Seen by this process's own subscriber,
+        # which may be a few messages behind the node's when the result comes in (it was 30 ms
+        # behind once under load), so allow it a moment to catch up.
+        self.assertTrue(wait_until(lambda: self.hand_stamp[0] >= self.FREEZE_AT_S, 2.0),
+                        "%s: joint states stopped at %.3f s" % (label, self.hand_stamp[0]))
         m = re.search(r"hand/joint_states at ([0-9.]+) s", r.message)
         self.assertIsNotNone(m, "%s: no joint-state stamp in %r" % (label, r.message))
         hand_at_fault = float(m.group(1))
