@@ -15,6 +15,9 @@ namespace robust_grasp_primitive {
 namespace sim {
 namespace {
 
+/// Bumped when the simulation's code changes what the same parameters produce (see hash()).
+constexpr int kSimModelRevision = 2;
+
 // Lists every field with its path. `V` has operator()(const char*, double), (const char*, int)
 // and (const char*, bool); keep the order fixed: it is part of the hash.
 template <class V>
@@ -410,6 +413,10 @@ std::string SimParams::validate() const {
 uint64_t SimParams::hash() const {
   HashVisitor v;
   forEachField(*this, v);
+  // A change in the model's code that moves trajectories with the same parameters is hashed
+  // as a revision, so that results filed under one hash come from one simulation.
+  // 2: contact joints created in the reverse of collision order (session 6).
+  v("sim.model_revision", kSimModelRevision);
   return v.fnv.value();
 }
 

@@ -72,6 +72,7 @@ struct SimWorld::Impl {
   void collide();
   static void nearCallback(void* data, dGeomID a, dGeomID b);
   void handlePair(dGeomID a, dGeomID b);
+  void createContacts();
   GeomKind kind(dGeomID g) const;
   void readContacts();
   Eigen::Isometry3d palmPose() const;
@@ -119,6 +120,13 @@ struct SimWorld::Impl {
   std::vector<PadFeedback> pad_feedback;
   std::vector<PadContact> pad_contacts;
   std::vector<dContactGeom> contact_buffer;
+  /// One step's contacts, collected by handlePair and turned into joints by createContacts.
+  struct PendingContact {
+    dContact contact;
+    dGeomID a, b;
+    bool hand_a, hand_involved, object_involved;
+  };
+  std::vector<PendingContact> pending;
   std::array<double, kNumFingers> true_tip_force{};
   int num_contacts = 0;
 };
@@ -148,6 +156,7 @@ void SimWorld::Impl::buildWorld() {
   table = dCreatePlane(space, 0, 0, 1, 0);
   hand = std::make_unique<HandModel>(world, space, params.hand, ph.step_s, ph.weld_still_hand);
   feedback.reserve(256);
+  pending.reserve(256);
   contact_buffer.resize(std::max(1, ph.max_contacts_per_pair));
 
   const double dt = ph.step_s;
@@ -300,18 +309,35 @@ void SimWorld::Impl::handlePair(dGeomID a, dGeomID b) {
   std::vector<dContactGeom>& cg = contact_buffer;
   const int n = dCollide(a, b, static_cast<int>(cg.size()), cg.data(), sizeof(dContactGeom));
   for (int i = 0; i < n; ++i) {
-    dContact c{};
-    c.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
-    c.surface.mu = mu;
-    c.surface.soft_erp = erp;
-    c.surface.soft_cfm = cfm;
-    c.geom = cg[i];
-    dJointID j = dJointCreateContact(world, contacts, &c);
+    PendingContact p{};
+    p.contact.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
+    p.contact.surface.mu = mu;
+    p.contact.surface.soft_erp = erp;
+    p.contact.surface.soft_cfm = cfm;
+    p.contact.geom = cg[i];
+    p.a = a;
+    p.b = b;
+    p.hand_a = is_hand(ka);
+    p.hand_involved = p.hand_a || is_hand(kb);
+    p.object_involved = object_involved;
+    pending.push_back(p);
+  }
+}
+
+void SimWorld::Impl::createContacts() {
+  // In the reverse of the order collision found them: ODE's direct solver then pivots less
+  // (docs/sim_parameters.md, "Speed"); the contacts and their parameters are the same.
+  for (auto it = pending.rbegin(); it != pending.rend(); ++it) {
+    const PendingContact& p = *it;
+    const dGeomID a = p.a, b = p.b;
+    const dJointID j = dJointCreateContact(world, contacts, &p.contact);
     const dBodyID b1 = dGeomGetBody(a);
     dJointAttach(j, b1, dGeomGetBody(b));
     ++num_contacts;
-    const bool hand_a = is_hand(ka);
-    if (!hand_a && !is_hand(kb)) continue;
+    if (!p.hand_involved) continue;
+    const bool hand_a = p.hand_a;
+    const bool object_involved = p.object_involved;
+    const dContactGeom* cg = &p.contact.geom;
     const dGeomID hand_geom = hand_a ? a : b;
     dJointFeedback* fb = nullptr;
     if (feedback.size() < feedback.capacity()) {
@@ -321,11 +347,11 @@ void SimWorld::Impl::handlePair(dGeomID a, dGeomID b) {
     }
     // ODE swaps the bodies of a joint attached to none first: its f1 is then the hand's.
     const bool hand_is_body1 = hand_a || b1 == nullptr;
-    hand->contactAdded(hand_geom, hand_is_body1, fb, cg[i]);
+    hand->contactAdded(hand_geom, hand_is_body1, fb, *cg);
     const int pad = hand->distalFingerOfGeom(hand_geom);
     if (pad >= 0 && fb) {
       pad_feedback.push_back(PadFeedback{pad, hand_is_body1, feedback.size() - 1,
-                                         toEigen(cg[i].pos), object_involved});
+                                         toEigen(cg->pos), object_involved});
     }
   }
 }
@@ -336,7 +362,9 @@ void SimWorld::Impl::collide() {
   pad_feedback.clear();
   num_contacts = 0;
   hand->beginContacts();
+  pending.clear();
   dSpaceCollide(space, this, &Impl::nearCallback);
+  createContacts();
 }
 
 void SimWorld::Impl::readContacts() {
