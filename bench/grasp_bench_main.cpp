@@ -89,9 +89,10 @@ const char* const kUsage =
     "  --set SECTION.FIELD=VALUE    override one threshold, e.g. --set robust.align_about_x=true\n"
     "                               (repeatable; applied after --controller-config)\n"
     "  --no-plots                   do not call scripts/plot_results.py\n"
-    "  --weld                       the sim welds a hand in which nothing can move (its links\n"
-    "                               ride on the palm body): faster, and trajectories differ a\n"
-    "                               little (docs/sim_parameters.md); in-process only\n"
+    "  --no-weld                    the sim never welds a still hand (by default a hand in which\n"
+    "                               nothing can move is stepped as one body, ~4x faster closed;\n"
+    "                               trajectories differ a little: docs/sim_parameters.md);\n"
+    "                               in-process only (--weld: the default, accepted)\n"
     "  --trace                      print every controller phase change (use with --jobs 1)\n"
     "  --trace-period S             with --trace: also one line of state every S s of sim time\n"
     "                               (ground truth, joints, the controller's estimates)\n"
@@ -175,8 +176,8 @@ long long parseInt(const std::string& s, const std::string& option, long long mi
 
 /// --faults: set while parsing, before any worker is forked (sim/faults.h).
 rgs::FaultSpec g_faults;
-/// --weld: the sim welds a still hand (SimParams::physics.weld_still_hand).
-bool g_weld = false;
+/// --no-weld: the sim never welds a still hand (SimParams::physics.weld_still_hand).
+bool g_weld = true;
 double g_trace_period_s = 0.0;  ///< --trace-period
 
 Options parseArgs(int argc, char** argv) {
@@ -225,6 +226,8 @@ Options parseArgs(int argc, char** argv) {
       o.plots = false;
     } else if (arg == "--weld") {
       g_weld = true;
+    } else if (arg == "--no-weld") {
+      g_weld = false;
     } else if (arg == "--controller") {
       o.controllers.clear();
       for (const auto& name : splitList(next(), arg)) {
@@ -683,6 +686,9 @@ int main(int argc, char** argv) {
     if (!opt.objects_file.empty())
       usageError("--transport ros: user objects must be loaded by the simulator too; not "
                  "supported yet, use --transport inprocess");
+    if (!g_weld)
+      usageError("--transport ros: --no-weld acts in-process; give it to the simulator "
+                 "(sim.launch sim_args:=\"--no-weld\")");
   }
 
   rgs::ObjectCatalog catalog = rgs::ObjectCatalog::builtin();

@@ -8,7 +8,7 @@
 // the time other processes held the core; the thread CPU clock does not (it still grows
 // somewhat under load: caches and the core's other hardware thread are shared).
 //
-//   sim_bench [--seconds SIM_SECONDS] [--repeats N] [--weld]
+//   sim_bench [--seconds SIM_SECONDS] [--repeats N] [--no-weld]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,6 +19,11 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -78,11 +83,13 @@ constexpr double kBox2PalmHeightM = 0.125;
 constexpr double kCloseTorqueLimitNm = 1.0;
 /// ttl=0 keeps the packets on this host; the port is not the default so a demo is not disturbed.
 constexpr const char* kBenchUdpmUrl = "udpm://239.255.76.67:7797?ttl=0";
+constexpr const char* kBenchGroup = "239.255.76.67";  ///< kBenchUdpmUrl's group and port
+constexpr int kBenchPort = 7797;
 
 struct BenchOptions {
   double seconds = 10.0;
   int repeats = 3;
-  bool weld = false;
+  bool weld = true;
 };
 
 // ---- scenes -----------------------------------------------------------------------------------
@@ -219,10 +226,44 @@ Timing runWorldStepWithUdpm(rgs::SimWorld& world, int64_t steps) {
   for (int64_t i = 0; i < steps; ++i) {
     const rgs::StepOutput out = world.step();
     rgs::publishStepOutput(lcm, world, out, status, &stats);
-    while (lcm.handleTimeout(0) > 0) {
+    if (i % rgs::kFreeRunDrainSteps == 0) {
+      while (lcm.handleTimeout(0) > 0) {
+      }
     }
   }
   return watch.elapsed();
+}
+
+/// The floor under any LCM-over-UDP figure: thread CPU seconds per datagram of `bytes` sent
+/// with plain sendto() to the bench's multicast group, with an LCM instance of this process a
+/// member of it (as grasp_sim's own is): the kernel's cost of one message, without LCM.
+/// NaN when the group cannot be joined.
+double rawMulticastSendCpuS(size_t bytes, int count) {
+  lcm::LCM member(kBenchUdpmUrl);
+  DrainingSubscriber commands;
+  if (!member.good() || member.getFileno() < 0) return std::nan("");
+  rgp::lcm_io::subscribeMethod<DrainingSubscriber, &DrainingSubscriber::onMessage>(
+      member, rgp::lcm_io::kChannelHandCommand, &commands);
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return std::nan("");
+  const unsigned char ttl = 0, loop = 1;
+  setsockopt(fd, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof ttl);
+  setsockopt(fd, IPPROTO_IP, IP_MULTICAST_LOOP, &loop, sizeof loop);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(kBenchPort);
+  inet_pton(AF_INET, kBenchGroup, &to.sin_addr);
+  const std::vector<char> payload(bytes, 0);  // not an LCM packet: the LCM reader drops it
+  const Stopwatch watch;
+  int sent = 0;
+  for (int i = 0; i < count; ++i) {
+    if (sendto(fd, payload.data(), payload.size(), 0, reinterpret_cast<const sockaddr*>(&to),
+               sizeof to) == static_cast<ssize_t>(payload.size()))
+      ++sent;
+  }
+  const Timing t = watch.elapsed();
+  close(fd);
+  return sent == count ? t.cpu_s / count : std::nan("");
 }
 
 // ---- driver -----------------------------------------------------------------------------------
@@ -245,13 +286,13 @@ double median(std::vector<double> v) {
 
 void usage(FILE* out) {
   std::fputs(
-      "usage: sim_bench [--seconds SIM_SECONDS] [--repeats N] [--weld]\n"
+      "usage: sim_bench [--seconds SIM_SECONDS] [--repeats N] [--no-weld]\n"
       "  Times SimWorld::step() and the same loop with LCM publishing (grasp_sim --rate max)\n"
       "  over memq:// and over udpm:// (ttl=0, port 7797)\n"
       "  on the hand closed on box2, closed on cylinder2 and in free air.\n"
       "  --seconds S   simulated seconds timed per repeat (default 10)\n"
       "  --repeats N   repeats per scene and variant; the median is reported (default 3)\n"
-      "  --weld        weld a still hand (physics.weld_still_hand; off by default)\n"
+      "  --no-weld     never weld a still hand (physics.weld_still_hand; on by default)\n"
       "  Each figure is given by the wall clock and by the thread's CPU clock; on a shared\n"
       "  machine the CPU clock is the one that says what one core would do.\n",
       out);
@@ -264,8 +305,8 @@ bool parseArgs(int argc, char** argv, BenchOptions* o) {
       usage(stdout);
       std::exit(0);
     }
-    if (a == "--weld") {
-      o->weld = true;
+    if (a == "--weld" || a == "--no-weld") {
+      o->weld = a == "--weld";
       continue;
     }
     if ((a == "--seconds" || a == "--repeats") && i + 1 < argc) {
@@ -322,6 +363,7 @@ int main(int argc, char** argv) {
         "sim_bench: params %016llx, step %.4f s, %.1f sim s per repeat, %d repeats, welding %s\n",
         static_cast<unsigned long long>(params.hash()), params.physics.step_s, sim_s, opts.repeats,
         opts.weld ? "on" : "off");
+    double closed_bare_step_cpu_s = std::nan("");
     for (const Scene& scene : scenes) {
       // Repeats are interleaved across the variants (repeat 1 of each, then repeat 2, ...) so
       // that a change in the machine's load mid-run weighs on every variant alike.
@@ -361,6 +403,8 @@ int main(int argc, char** argv) {
             "  %-15s %-15s median:   %6.1fx real time by wall clock, %6.1fx by thread CPU\n",
             scene.name, variants[v].name, sim_s / wall_medians[v], sim_s / cpu_medians[v]);
       }
+      if (std::string(scene.name) == "closed_on_box2")
+        closed_bare_step_cpu_s = cpu_medians[0] / static_cast<double>(steps);
       for (size_t v = 1; v < variants.size(); ++v) {
         if (std::isnan(wall_medians[v]) || std::isnan(wall_medians[0])) continue;
         std::printf("  %-15s %s / %s: wall time %+.1f %%, thread CPU time %+.1f %%\n", scene.name,
@@ -368,6 +412,15 @@ int main(int argc, char** argv) {
                     100.0 * (wall_medians[v] / wall_medians[0] - 1.0),
                     100.0 * (cpu_medians[v] / cpu_medians[0] - 1.0));
       }
+    }
+    // A WRIST_FT packet is ~90 bytes (header, channel name, 8 + 6 x 8 payload bytes).
+    const double send_s = rawMulticastSendCpuS(96, 20000);
+    if (!std::isnan(send_s)) {
+      std::printf(
+          "  floor: one 96-byte UDP multicast sendto() (loopback, no LCM) costs %.2f us of "
+          "thread CPU;\n         the bare closed_on_box2 step is %.2f us, so one message per "
+          "step alone adds %+.1f %%\n",
+          1e6 * send_s, 1e6 * closed_bare_step_cpu_s, 100.0 * send_s / closed_bare_step_cpu_s);
     }
     return 0;
   } catch (const std::exception& e) {

@@ -91,6 +91,7 @@ int main(int argc, char** argv) {
     // The server applies the same override; hashing it here makes the printed hash describe
     // the parameters actually in force.
     params.sensors.noise = options.noise;
+    params.physics.weld_still_hand = options.weld;
 
     rgs::SimServer server(options, params);
     g_stop_flag = &server.stopFlag();
@@ -98,10 +99,11 @@ int main(int argc, char** argv) {
 
     std::printf(
         "grasp_sim: object %s, rate %s, lockstep %s, seed %llu, lcm %s, noise %s, "
-        "params %016llx\n",
+        "weld %s, params %016llx\n",
         options.object.c_str(), rateName(options).c_str(), options.lockstep ? "on" : "off",
         static_cast<unsigned long long>(options.seed), options.lcm_url.c_str(),
-        options.noise ? "on" : "off", static_cast<unsigned long long>(params.hash()));
+        options.noise ? "on" : "off", options.weld ? "on" : "off",
+        static_cast<unsigned long long>(params.hash()));
     if (!options.faults.empty()) {
       std::printf("grasp_sim: faults %s\n", options.faults.describe().c_str());
     }

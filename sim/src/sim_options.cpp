@@ -87,6 +87,9 @@ std::string parseSimOptions(const std::vector<std::string>& args, SimOptions* ou
     } else if (name == "--no-noise") {
       flag = &o.noise;
       flag_value = false;
+    } else if (name == "--no-weld") {
+      flag = &o.weld;
+      flag_value = false;
     } else if (name == "--verbose") {
       flag = &o.verbose;
     }
@@ -215,6 +218,8 @@ std::string simUsage() {
     << num(d.duration_s)
     << ")\n"
        "  --no-noise               turn sensor noise, bias and quantisation off (default on)\n"
+       "  --no-weld                never weld a still hand (PhysicsParams::weld_still_hand,\n"
+       "                           docs/sim_parameters.md; default: weld)\n"
        "  --verbose                print a status line per simulated second\n"
        "  --faults SPEC            inject sensor faults into the published streams (default\n"
        "                           none); seeded by --seed:\n"

@@ -219,6 +219,7 @@ struct SimServer::Impl {
 
     SimParams p = params;
     p.sensors.noise = options.noise;
+    p.physics.weld_still_hand = options.weld;
     world = std::make_unique<SimWorld>(p, options.seed);
     world->resetDefault(*object, options.seed);
     if (!options.faults.empty()) {
@@ -566,7 +567,12 @@ struct SimServer::Impl {
 
     while (!stopping()) {
       if (duration_steps >= 0 && stats.steps >= duration_steps) break;
-      if (handlesBetweenSteps()) drain();
+      // Free-running at --rate max, nothing waits between steps and a step takes ~20 us of
+      // wall time: LCM is looked at every kFreeRunDrainSteps steps (one select() fewer per
+      // step; a command then acts up to 4 ms of sim time later, ~0.1 ms of wall time).
+      if (handlesBetweenSteps() &&
+          (paced || paused || stats.steps % kFreeRunDrainSteps == 0))
+        drain();
       if (stopping()) break;
 
       if (paused) {

@@ -67,7 +67,7 @@ class BenchTransportRos(unittest.TestCase):
     def test_refuses_what_cannot_reach_the_stack(self):
         tmp = tempfile.mkdtemp(prefix="rgp_bench_ros_refuse_")
         for extra in (["--jobs", "2"], ["--faults", "drop=0.1@*"],
-                      ["--set", "robust.align_about_x=true"]):
+                      ["--set", "robust.align_about_x=true"], ["--no-weld"]):
             rc, out = run_bench(tmp, "--transport", "ros", *extra)
             self.assertEqual(rc, 2, " ".join(extra) + ": " + out)
             self.assertIn("--transport ros", out, out)

@@ -318,6 +318,7 @@ TEST(SimWeld, AHandHeldStillOnAnObjectIsWeldedAndReadsAsTheJointedOne) {
   SimParams welding = quietParams();
   welding.physics.weld_still_hand = true;
   SimParams jointed = quietParams();
+  jointed.physics.weld_still_hand = false;
   SimWorld a(welding, 5), b(jointed, 5);
   closeLiftAndHold(a, 3.0);
   closeLiftAndHold(b, 3.0);

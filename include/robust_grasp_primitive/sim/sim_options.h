@@ -24,6 +24,7 @@ struct SimOptions {
   uint64_t seed = 1;
   double duration_s = 0.0;    ///< simulated seconds, then exit; 0 = until killed
   bool noise = true;          ///< --no-noise turns sensor noise, bias and quantisation off
+  bool weld = true;           ///< --no-weld: PhysicsParams::weld_still_hand off
   bool verbose = false;       ///< --verbose prints a line per simulated second
   FaultSpec faults;           ///< --faults SPEC (sim/faults.h); empty = none
   bool help = false;

@@ -36,9 +36,9 @@ struct PhysicsParams {
   /// While nothing in the hand can move (every motor holding or blocked, every joint still),
   /// step its links as geometry of the palm body, without the eight hinges in the LCP: the
   /// same hand held rigid by its worm gears, about 4x faster to step closed on an object
-  /// (docs/sim_parameters.md, "Welding"). Off by default: it makes the same trial through the
-  /// full stack and in-process differ by a few ms (see there).
-  bool weld_still_hand = false;
+  /// (docs/sim_parameters.md, "Welding"). On by default; grasp_sim/grasp_bench/sim_bench
+  /// --no-weld switch it off. Hashed only when on (SimParams::hash).
+  bool weld_still_hand = true;
 };
 
 struct HandParams {

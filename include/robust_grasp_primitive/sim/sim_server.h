@@ -25,6 +25,10 @@ class LCM;
 namespace robust_grasp_primitive {
 namespace sim {
 
+/// grasp_sim --rate max without --lockstep: steps between two looks at the command channels
+/// (every step at other rates, and in lockstep only in its waits).
+constexpr int64_t kFreeRunDrainSteps = 5;
+
 struct SimServerStats {
   int64_t steps = 0;  ///< physics steps run by this server (all resets together)
   int64_t published_wrist_ft = 0;
