@@ -237,8 +237,10 @@ Timing runWorldStepWithUdpm(rgs::SimWorld& world, int64_t steps) {
 /// The floor under any LCM-over-UDP figure: thread CPU seconds per datagram of `bytes` sent
 /// with plain sendto() to the bench's multicast group, with an LCM instance of this process a
 /// member of it (as grasp_sim's own is): the kernel's cost of one message, without LCM.
-/// NaN when the group cannot be joined.
-double rawMulticastSendCpuS(size_t bytes, int count) {
+/// `spacing_s` of busy work (untimed) between two sends stands for the physics step: LCM's
+/// receive thread then falls asleep between packets and each datagram has to wake it, as in
+/// grasp_sim; back to back it stays awake. NaN when the group cannot be joined.
+double rawMulticastSendCpuS(size_t bytes, int count, double spacing_s) {
   lcm::LCM member(kBenchUdpmUrl);
   DrainingSubscriber commands;
   if (!member.good() || member.getFileno() < 0) return std::nan("");
@@ -254,16 +256,22 @@ double rawMulticastSendCpuS(size_t bytes, int count) {
   to.sin_port = htons(kBenchPort);
   inet_pton(AF_INET, kBenchGroup, &to.sin_addr);
   const std::vector<char> payload(bytes, 0);  // not an LCM packet: the LCM reader drops it
-  const Stopwatch watch;
+  double send_cpu_s = 0.0;
   int sent = 0;
   for (int i = 0; i < count; ++i) {
+    if (spacing_s > 0.0) {
+      const double until = threadCpuS() + spacing_s;
+      while (threadCpuS() < until) {
+      }
+    }
+    const double t0 = threadCpuS();
     if (sendto(fd, payload.data(), payload.size(), 0, reinterpret_cast<const sockaddr*>(&to),
                sizeof to) == static_cast<ssize_t>(payload.size()))
       ++sent;
+    send_cpu_s += threadCpuS() - t0;
   }
-  const Timing t = watch.elapsed();
   close(fd);
-  return sent == count ? t.cpu_s / count : std::nan("");
+  return sent == count ? send_cpu_s / count : std::nan("");
 }
 
 // ---- driver -----------------------------------------------------------------------------------
@@ -414,13 +422,16 @@ int main(int argc, char** argv) {
       }
     }
     // A WRIST_FT packet is ~90 bytes (header, channel name, 8 + 6 x 8 payload bytes).
-    const double send_s = rawMulticastSendCpuS(96, 20000);
-    if (!std::isnan(send_s)) {
+    const double send_s = rawMulticastSendCpuS(96, 20000, 0.0);
+    const double spaced_send_s = rawMulticastSendCpuS(96, 5000, closed_bare_step_cpu_s);
+    if (!std::isnan(send_s) && !std::isnan(spaced_send_s)) {
       std::printf(
           "  floor: one 96-byte UDP multicast sendto() (loopback, no LCM) costs %.2f us of "
-          "thread CPU;\n         the bare closed_on_box2 step is %.2f us, so one message per "
-          "step alone adds %+.1f %%\n",
-          1e6 * send_s, 1e6 * closed_bare_step_cpu_s, 100.0 * send_s / closed_bare_step_cpu_s);
+          "thread CPU back to back,\n         %.2f us one per %.2f us of work (the bare "
+          "closed_on_box2 step; each wakes LCM's receive thread):\n         one message per "
+          "step alone adds %+.1f %% to that step\n",
+          1e6 * send_s, 1e6 * spaced_send_s, 1e6 * closed_bare_step_cpu_s,
+          100.0 * spaced_send_s / closed_bare_step_cpu_s);
     }
     return 0;
   } catch (const std::exception& e) {
