@@ -253,6 +253,9 @@ std::string RobustController::start(const GraspGoal& goal, double time_s) {
   last_wrist_s_ = last_hand_s_ = last_tactile_s_ = time_s;
   have_wrist_ = have_hand_ = have_tactile_ = false;
   wrist_repeats_ = hand_repeats_ = tactile_repeats_ = 0;
+  now_s_ = time_s;
+  paused_s_ = phase_start_paused_s_ = 0.0;
+  holding_ = held_new_tactile_ = false;
   enter(Phase::kPreshape, time_s);
   return "";
 }
@@ -272,6 +275,7 @@ void RobustController::enter(Phase p, double t) {
   }
   phase_ = p;
   phase_start_s_ = t;
+  phase_start_paused_s_ = paused_s_;
   sub_ = 0;
   sub_start_s_ = t;
   status_.phase = toString(p);
@@ -283,7 +287,7 @@ void RobustController::finish(Outcome o, const std::string& message, double t) {
   enter(Phase::kDone, t);
   status_.outcome = o;
   status_.message = message;
-  status_.elapsed_s = t - start_s_;
+  status_.elapsed_s = now_s_ - start_s_;  // the caller's time: holds count
 }
 
 void RobustController::commandHold() {
@@ -415,7 +419,7 @@ void RobustController::updateSensors(const SensorInputs& in, double t) {
   for (int f = 0; f < kNumFingers; ++f) status_.fingertip_force_n[f] = fingers_[f].force_n;
 }
 
-bool RobustController::checkSensorHealth(double t) {
+RobustController::Health RobustController::checkSensorHealth(double t) {
   struct Stream {
     const char* name;
     double last;
@@ -428,6 +432,7 @@ bool RobustController::checkSensorHealth(double t) {
       {"HAND_STATE", last_hand_s_, hand_repeats_, cfg_.hand_stale_s, cfg_.hand_silent_s},
       {"TACTILE", last_tactile_s_, tactile_repeats_, cfg_.tactile_stale_s,
        cfg_.tactile_silent_s}};
+  // A fault on any stream first; then a silence that stops the hand while it waits.
   for (const Stream& s : streams) {
     const bool hung = s.repeats >= 2;
     const double limit = hung ? s.stale : std::max(s.stale, s.silent);
@@ -439,10 +444,49 @@ bool RobustController::checkSensorHealth(double t) {
                  num(t - s.last) + " s (" + (hung ? "old stamp repeating; " : "") +
                  "limit " + num(limit) + " s); hand stopped",
              t);
-      return false;
+      status_.sensor_hold = false;
+      return Health::kFault;
     }
   }
-  return true;
+  for (const Stream& s : streams) {
+    if (t - s.last > s.stale + 1e-9) {
+      beginSensorHold(s.name, t - s.last, std::max(s.stale, s.silent), t);
+      return Health::kSilent;
+    }
+  }
+  return Health::kOk;
+}
+
+void RobustController::beginSensorHold(const char* stream, double silent_s, double limit_s,
+                                       double t) {
+  if (!holding_) {
+    // Stop the hand where it is; keep what it was doing to go on with it.
+    holding_ = true;
+    hold_start_s_ = t;
+    held_hand_cmd_ = hand_cmd_;
+    held_message_ = status_.message;
+    held_new_tactile_ = false;
+    ++status_.counters.sensor_holds;
+    status_.sensor_hold = true;
+    commandHold();
+  }
+  held_new_tactile_ = held_new_tactile_ || in_new_tactile_;
+  std::ostringstream m;
+  m << stream << " silent " << std::lround(silent_s * 1000.0) << " ms: hand stopped, waiting"
+    << " (SENSOR_FAULT at " << std::lround(limit_s * 1000.0) << " ms)";
+  status_.message = m.str();
+}
+
+void RobustController::endSensorHold(double t) {
+  // The FSM's clock skips the time held: every phase time and the palm motion go on from the
+  // tick the hold began, so the palm does not jump and no phase timer ran while stopped.
+  paused_s_ += t - hold_start_s_;
+  holding_ = false;
+  status_.sensor_hold = false;
+  status_.message = held_message_;
+  hand_cmd_ = held_hand_cmd_;  // the fingers go on with the command they had
+  hand_cmd_dirty_ = true;
+  in_new_tactile_ = in_new_tactile_ || held_new_tactile_;
 }
 
 Eigen::Vector3d RobustController::taredForce() const {
@@ -1204,7 +1248,7 @@ void RobustController::tickEvaluate(double t) {
     contact_acc_ = Wrench{};
     contact_samples_ = 0;
     if (sub_ == 0) {
-      status_.time_to_lift_s = phase_start_s_ - start_s_;
+      status_.time_to_lift_s = phase_start_s_ + phase_start_paused_s_ - start_s_;
       carried_up_n_ = carried;
       if (carried < cfg_.min_lifted_weight_n) {
         finish(Outcome::kNotLifted,
@@ -1243,51 +1287,57 @@ ControllerOutput RobustController::step(const SensorInputs& in, double t) {
     last_tick_s_ = t;
     return out;
   }
+  now_s_ = t;
   updateSensors(in, t);
   status_.elapsed_s = t - start_s_;
-  if (checkSensorHealth(t) && have_wrist_ && have_hand_) {
+  const Health health = checkSensorHealth(t);
+  if (health == Health::kOk && holding_) endSensorHold(t);
+  // The FSM runs on its own clock, which stands still while the hand is held for a silent
+  // stream (no phase tick, no reflex then; the palm keeps the pose it was commanded last).
+  const double v = t - paused_s_;
+  if (health == Health::kOk && have_wrist_ && have_hand_) {
     if (t - start_s_ > timeout_s_) {
       commandHold();
-      motion_ = PalmMotion::hold(commanded_, t);
+      motion_ = PalmMotion::hold(commanded_, v);
       finish(Outcome::kTimeout,
              std::string("timeout after ") + num(timeout_s_) + " s in phase " + toString(phase_),
-             t);
-    } else if (t - phase_start_s_ > cfg_.phase_timeout_s && phase_ != Phase::kRegrasp) {
+             v);
+    } else if (v - phase_start_s_ > cfg_.phase_timeout_s && phase_ != Phase::kRegrasp) {
       commandHold();
-      motion_ = PalmMotion::hold(commanded_, t);
+      motion_ = PalmMotion::hold(commanded_, v);
       finish(Outcome::kTimeout,
              std::string("phase ") + toString(phase_) + " took longer than " +
                  num(cfg_.phase_timeout_s) + " s",
-             t);
+             v);
     } else {
-      checkReflexes(t);
+      checkReflexes(v);
       switch (phase_) {
         case Phase::kPreshape:
-          tickPreshape(t);
+          tickPreshape(v);
           break;
         case Phase::kTare:
-          tickTare(t);
+          tickTare(v);
           break;
         case Phase::kApproach:
-          tickApproach(t);
+          tickApproach(v);
           break;
         case Phase::kAlignY:
-          tickAlignY(t);
+          tickAlignY(v);
           break;
         case Phase::kClose:
-          tickClose(t);
+          tickClose(v);
           break;
         case Phase::kRegrasp:
-          tickRegrasp(t);
+          tickRegrasp(v);
           break;
         case Phase::kForceAdapt:
-          tickForceAdapt(t);
+          tickForceAdapt(v);
           break;
         case Phase::kLift:
-          tickLift(t);
+          tickLift(v);
           break;
         case Phase::kEvaluate:
-          tickEvaluate(t);
+          tickEvaluate(v);
           break;
         // AlignZ, ParallelFaces and Centre decide and hand over to kRegrasp at once.
         default:
@@ -1295,8 +1345,10 @@ ControllerOutput RobustController::step(const SensorInputs& in, double t) {
       }
     }
   }
-  last_tick_s_ = t;
-  commanded_ = motion_.setpoint(t);
+  if (health != Health::kSilent) {
+    last_tick_s_ = v;
+    commanded_ = motion_.setpoint(v);
+  }
   out.wrist = poseCommand(commanded_, t);
   if (hand_cmd_dirty_) {
     hand_cmd_.time_s = t;
@@ -1309,6 +1361,8 @@ ControllerOutput RobustController::step(const SensorInputs& in, double t) {
 ControllerOutput RobustController::preempt(double t) {
   ControllerOutput out;
   if (phase_ == Phase::kDone || phase_ == Phase::kIdle) return out;
+  now_s_ = t;
+  holding_ = status_.sensor_hold = false;
   commandHold();
   // Back off along the approach axis, away from whatever the hand touches.
   commanded_ = offsetInHandFrame(commanded_, Eigen::Vector3d(0, 0, -0.02));

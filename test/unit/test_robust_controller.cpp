@@ -1084,6 +1084,206 @@ TEST(RobustSensorFaults, SilentStreamStopsTheHandAfterEightPeriods) {
   }
 }
 
+namespace {
+
+struct StreamCase {
+  Stream stream;
+  const char* name;
+  int every_ticks;  ///< the stream's period in 1 ms ticks
+};
+const StreamCase kStreamCases[] = {{kWristStream, "WRIST_FT", 1},
+                                   {kHandStream, "HAND_STATE", kHandEveryTicks},
+                                   {kTactileStream, "TACTILE", kTactileEveryTicks}};
+
+/// The tick of a stream's first sample at or after `tick`.
+int64_t nextSampleTick(int64_t tick, int every_ticks) {
+  return (tick + every_ticks - 1) / every_ticks * every_ticks;
+}
+
+/// The same command to the hand, the stamp aside.
+::testing::AssertionResult sameHandCommand(const HandCommand& a, const HandCommand& b) {
+  for (int f = 0; f < 3; ++f)
+    if (a.finger_mode[f] != b.finger_mode[f] || a.finger_position_rad[f] != b.finger_position_rad[f] ||
+        a.finger_velocity_rad_s[f] != b.finger_velocity_rad_s[f] ||
+        a.finger_torque_limit_nm[f] != b.finger_torque_limit_nm[f])
+      return ::testing::AssertionFailure()
+             << "finger " << f << ": mode " << static_cast<int>(a.finger_mode[f]) << " vs "
+             << static_cast<int>(b.finger_mode[f]) << ", position " << a.finger_position_rad[f]
+             << " vs " << b.finger_position_rad[f] << ", torque " << a.finger_torque_limit_nm[f]
+             << " vs " << b.finger_torque_limit_nm[f];
+  if (a.spread_mode != b.spread_mode || a.spread_position_rad != b.spread_position_rad)
+    return ::testing::AssertionFailure() << "spread differs";
+  return ::testing::AssertionSuccess();
+}
+
+/// Per tick: time, the palm target sent, the controller's phase, hold flag, and the hand
+/// command sent (if any).
+struct TickRecord {
+  double t;
+  Eigen::Vector3d target;
+  Phase phase;
+  bool hold;
+  std::optional<HandCommand> hand;
+  Outcome outcome;
+};
+void recordTicks(Harness& h, std::vector<TickRecord>* ticks) {
+  h.per_tick.push_back([ticks](Harness& hh) {
+    ticks->push_back({hh.now(), hh.last_wrist_target.position_m, hh.ctrl.phase(),
+                      hh.ctrl.status().sensor_hold, hh.last.hand, hh.ctrl.status().outcome});
+  });
+}
+
+}  // namespace
+
+// A stream silent for more than its 3 periods (*_stale_s) but less than 8 (*_silent_s) cannot be
+// told from random loss yet: the hand stops at once (within 3 periods plus the one 1 ms tick
+// that notices: fingers HOLD, the palm keeps its pose, the phase does not advance) and waits.
+// Here 4 samples in a row are lost; when the next one comes, the grasp goes on where it was: the
+// hand command it had is sent again, the palm motion continues without a jump (the FSM's clock
+// skipped the time held), and it ends as the clean grasp does.
+TEST(RobustSensorFaults, SilenceOfFourPeriodsStopsTheHandThenResumesWhereItWas) {
+  Harness clean(happyScenario());
+  ASSERT_EQ(clean.start(robustGoal(clean.robot.scenario())), "");
+  ASSERT_TRUE(clean.runToEnd());
+  ASSERT_EQ(clean.ctrl.status().outcome, Outcome::kSucceeded) << clean.ctrl.status().message;
+  for (const Phase cut_in : {Phase::kApproach, Phase::kClose}) {
+    for (const StreamCase& c : kStreamCases) {
+      const std::string what =
+          std::string(c.name) + " silent in " + RobustController::toString(cut_in);
+      const double period = c.every_ticks * kDt;
+      Harness h(happyScenario());
+      ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "") << what;
+      ASSERT_TRUE(h.runUntilPhase(cut_in)) << what;
+      // Under way: the palm moving down (approach), the fingers closing (close).
+      h.runUntil([] { return false; }, 0.1);
+      ASSERT_EQ(h.ctrl.phase(), cut_in) << what << ": " << h.ctrl.status().message;
+      ASSERT_FALSE(h.hands.empty()) << what;
+      const HandCommand before = h.hands.back().cmd;  // the command in force
+      const int64_t first_lost = nextSampleTick(h.tick() + 20, c.every_ticks);
+      const double last_sample = (first_lost - c.every_ticks) * kDt;
+      const double back_t = (first_lost + 4 * c.every_ticks) * kDt;  // the next sample
+      h.robot.scenario().gaps[c.stream].push_back({first_lost * kDt, back_t});
+      std::vector<TickRecord> ticks;
+      recordTicks(h, &ticks);
+      const size_t history_before = h.ctrl.history().size();
+      ASSERT_TRUE(h.runUntil([&] { return h.now() > back_t + 0.05; }, 1.0)) << what;
+
+      // The first tick held, and the hold's extent.
+      size_t first = 0;
+      while (first < ticks.size() && !ticks[first].hold) ++first;
+      ASSERT_LT(first, ticks.size()) << what << ": the hand was never stopped";
+      ASSERT_GT(first, 11u) << what;
+      size_t end = first;
+      while (end < ticks.size() && ticks[end].hold) ++end;
+      ASSERT_LT(end, ticks.size()) << what;
+      const double hold_t = ticks[first].t;
+      EXPECT_GT(hold_t - last_sample, 3 * period + 1e-9) << what;
+      EXPECT_LE(hold_t - last_sample, 3 * period + kDt + 1e-9) << what;
+      EXPECT_NEAR(ticks[end].t, back_t, 1e-9) << what << ": held until the stream came back";
+      // Stopped at once: fingers and spread held on the first held tick, nothing else sent to
+      // the hand while held, the palm target frozen at the last one before, no phase change.
+      ASSERT_TRUE(ticks[first].hand.has_value()) << what;
+      EXPECT_TRUE(allHold(*ticks[first].hand)) << what;
+      EXPECT_EQ(ticks[first].hand->spread_mode, HandCommand::SpreadMode::kHold) << what;
+      for (size_t i = first; i < end; ++i) {
+        if (i > first) {
+          EXPECT_FALSE(ticks[i].hand.has_value()) << what << " t=" << ticks[i].t;
+        }
+        EXPECT_EQ(ticks[i].target, ticks[first - 1].target) << what << " t=" << ticks[i].t;
+        EXPECT_EQ(ticks[i].phase, cut_in) << what;
+        EXPECT_EQ(ticks[i].outcome, Outcome::kRunning) << what;
+      }
+      // Resumed where it was: the same hand command again, the palm going on from where it
+      // stopped by no more than one tick's motion (and moving on, in the approach).
+      ASSERT_TRUE(ticks[end].hand.has_value()) << what;
+      EXPECT_TRUE(sameHandCommand(*ticks[end].hand, before)) << what;
+      double step_before = 0.0;
+      for (size_t i = first - 10; i < first; ++i)
+        step_before = std::max(step_before, (ticks[i].target - ticks[i - 1].target).norm());
+      const double step_back = (ticks[end].target - ticks[end - 1].target).norm();
+      EXPECT_LE(step_back, step_before + 1e-9) << what;
+      if (cut_in == Phase::kApproach) {
+        EXPECT_GT(step_before, 0.0) << what;
+        EXPECT_GT(step_back, 0.0) << what;
+      }
+      EXPECT_EQ(h.ctrl.history().size(), history_before) << what << ": " << join(h.phaseNames());
+      EXPECT_FALSE(h.ctrl.status().sensor_hold) << what;
+
+      ASSERT_TRUE(h.runToEnd()) << what;
+      const auto& st = h.ctrl.status();
+      EXPECT_EQ(st.outcome, Outcome::kSucceeded) << what << ": " << st.message;
+      EXPECT_EQ(st.counters.sensor_holds, 1) << what;
+      EXPECT_EQ(h.phaseNames(), clean.phaseNames()) << what;
+      EXPECT_TRUE(legalHistory(h.ctrl)) << what;
+    }
+  }
+}
+
+// The hold's status: running, flagged, and the message names the stream and says the hand is
+// stopped; it ends with the hold.
+TEST(RobustSensorFaults, SensorHoldIsReportedInTheStatus) {
+  Harness h(happyScenario());
+  ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "");
+  ASSERT_TRUE(h.runUntilPhase(Phase::kClose));
+  const std::string message_before = h.ctrl.status().message;
+  h.robot.scenario().gaps[kHandStream].push_back({h.now(), h.now() + 0.025});
+  ASSERT_TRUE(h.runUntil([&] { return h.ctrl.status().sensor_hold; }, 0.03));
+  const auto& st = h.ctrl.status();
+  EXPECT_EQ(st.outcome, Outcome::kRunning);
+  EXPECT_TRUE(contains(st.message, "HAND_STATE silent")) << st.message;
+  EXPECT_TRUE(contains(st.message, "hand stopped, waiting")) << st.message;
+  EXPECT_EQ(st.phase, "close");
+  EXPECT_EQ(st.counters.sensor_holds, 1);
+  ASSERT_TRUE(h.runUntil([&] { return !h.ctrl.status().sensor_hold; }, 0.03));
+  EXPECT_EQ(h.ctrl.status().message, message_before);
+  EXPECT_EQ(h.ctrl.status().outcome, Outcome::kRunning);
+}
+
+// Silent until its *_silent_s (8 periods): the hand, stopped since 3 periods, stays stopped and
+// the grasp ends SENSOR_FAULT, "hand stopped".
+TEST(RobustSensorFaults, SilenceOfEightPeriodsEndsSensorFaultWithTheHandAlreadyStopped) {
+  for (const StreamCase& c : kStreamCases) {
+    const std::string what = std::string(c.name) + " silent in close";
+    const double period = c.every_ticks * kDt;
+    Harness h(happyScenario());
+    ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "") << what;
+    ASSERT_TRUE(h.runUntilPhase(Phase::kClose)) << what;
+    h.runUntil([] { return false; }, 0.1);
+    const int64_t first_lost = nextSampleTick(h.tick() + 20, c.every_ticks);
+    const double last_sample = (first_lost - c.every_ticks) * kDt;
+    h.robot.scenario().gaps[c.stream].push_back({first_lost * kDt, kInf});
+    std::vector<TickRecord> ticks;
+    recordTicks(h, &ticks);
+    const size_t history_before = h.ctrl.history().size();
+    ASSERT_TRUE(h.runToEnd(1.0)) << what;
+    const auto& st = h.ctrl.status();
+    EXPECT_EQ(st.outcome, Outcome::kSensorFault) << what << ": " << st.message;
+    EXPECT_TRUE(contains(st.message, c.name)) << what << ": " << st.message;
+    EXPECT_TRUE(contains(st.message, "hand stopped")) << what << ": " << st.message;
+    EXPECT_EQ(st.counters.sensor_holds, 1) << what;
+    size_t first = 0;
+    while (first < ticks.size() && !ticks[first].hold) ++first;
+    ASSERT_LT(first, ticks.size()) << what << ": the hand was never stopped";
+    ASSERT_GT(first, 0u) << what;
+    const double hold_t = ticks[first].t, fault_t = ticks.back().t;
+    EXPECT_GT(hold_t - last_sample, 3 * period + 1e-9) << what;
+    EXPECT_LE(hold_t - last_sample, 3 * period + kDt + 1e-9) << what;
+    EXPECT_GT(fault_t - last_sample, 8 * period + 1e-9) << what;
+    EXPECT_LE(fault_t - last_sample, 8 * period + kDt + 1e-9) << what;
+    ASSERT_TRUE(ticks[first].hand.has_value()) << what;
+    EXPECT_TRUE(allHold(*ticks[first].hand)) << what;
+    for (size_t i = first; i < ticks.size(); ++i) {
+      if (ticks[i].hand) {
+        EXPECT_TRUE(allHold(*ticks[i].hand)) << what << " t=" << ticks[i].t;
+      }
+      EXPECT_EQ(ticks[i].target, ticks[first - 1].target) << what << " t=" << ticks[i].t;
+    }
+    // Nothing but the end: no phase advanced while held.
+    ASSERT_EQ(h.ctrl.history().size(), history_before + 1) << what << ": " << join(h.phaseNames());
+    EXPECT_EQ(h.ctrl.history().back(), Phase::kDone) << what;
+  }
+}
+
 // A hung driver keeps sending its last sample with that sample's old stamp, at the stream's
 // rate: it must count as stale like a silent stream, not as fresh data.
 TEST(RobustSensorFaults, FrozenStreamRepeatingOldStampsStopsTheHandWithinThreePeriods) {

@@ -69,6 +69,9 @@ struct GraspCounters {
   int reflex_adduction = 0;  ///< switched to the spherical preshape
   int reflex_finger_missed = 0;
   int table_retreats = 0;  ///< closing pushed the hand back off the table
+  /// ROBUST: times a silent sensor stream stopped the hand to wait for it (then resumed, or
+  /// ended SENSOR_FAULT).
+  int sensor_holds = 0;
 };
 
 /// Everything a caller may show while the grasp runs and report when it ends.
@@ -82,6 +85,9 @@ struct GraspStatus {
   std::array<double, kNumFingers> fingertip_force_n{};  ///< estimated from the strain gauges
   double peak_commanded_force_n = 0.0;
   Wrench wrist_wrench;  ///< latest tared wrench, sensor frame
+  /// ROBUST: the hand is stopped waiting for a silent sensor stream (message says which); the
+  /// grasp goes on where it was if the stream comes back in time.
+  bool sensor_hold = false;
   GraspCounters counters;
   bool done() const { return outcome != Outcome::kRunning; }
 };

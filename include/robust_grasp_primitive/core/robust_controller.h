@@ -154,6 +154,9 @@ struct RobustConfig {
   /// is stale only after these, 8 periods each: with random message loss a silence of 3
   /// periods is common (10 % loss: 1 in 10^4 samples starts 4 lost in a row, i.e. about once
   /// per grasp on the 1 kHz wrist stream), of 8 periods it is not (1 in 10^9).
+  /// Between the two (silent longer than *_stale_s, not yet *_silent_s) the hand is stopped
+  /// and the grasp paused: fingers held, palm holding its pose, no phase tick, no reflex. A
+  /// fresh sample in time resumes the grasp where it was (see RobustController::step).
   double wrist_silent_s = 0.008;
   double hand_silent_s = 0.04;
   double tactile_silent_s = 0.16;
@@ -214,7 +217,12 @@ class RobustController : public GraspController {
   void enter(Phase p, double t);
   void finish(Outcome o, const std::string& message, double t);
   void updateSensors(const SensorInputs& in, double t);
-  bool checkSensorHealth(double t);
+  enum class Health { kOk, kSilent, kFault };
+  /// kFault: the grasp has ended SENSOR_FAULT. kSilent: a stream has been silent beyond its
+  /// *_stale_s but not its *_silent_s (the hand is then stopped: beginSensorHold).
+  Health checkSensorHealth(double t);
+  void beginSensorHold(const char* stream, double silent_s, double limit_s, double t);
+  void endSensorHold(double t);
   void checkReflexes(double t);
   void updateFingerViews();
   Eigen::Vector3d taredForce() const;  ///< sensor frame
@@ -296,7 +304,20 @@ class RobustController : public GraspController {
 
   Pose initial_palm_;
   bool have_initial_palm_ = false;
+  /// The FSM's own clock (every phase time, the palm motion, last_tick_s_): the caller's time
+  /// minus paused_s_, the time spent stopped for silent streams. Without a hold it is the
+  /// caller's time, exactly.
   double last_tick_s_ = 0.0;
+  double now_s_ = 0.0;      ///< the caller's time of the current tick
+  double paused_s_ = 0.0;
+  double phase_start_paused_s_ = 0.0;  ///< paused_s_ when the current phase was entered
+
+  // A sensor hold (a stream silent beyond *_stale_s, not yet *_silent_s)
+  bool holding_ = false;
+  double hold_start_s_ = 0.0;  ///< caller's time of the first held tick
+  HandCommand held_hand_cmd_;  ///< the hand command in force when the hold began
+  std::string held_message_;   ///< the status message then
+  bool held_new_tactile_ = false;  ///< a new tactile frame was taken while held
 
   // Phase-local state
   int sub_ = 0;  // sub-step within a phase
