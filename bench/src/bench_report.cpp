@@ -269,7 +269,7 @@ const std::vector<std::string>& counterColumns() {
   static const std::vector<std::string> v = {
       "y_corrections", "z_corrections",      "parallel_retries", "centring_moves",
       "regrasps",      "reflex_object_lost", "reflex_adduction", "reflex_finger_missed",
-      "table_retreats"};
+      "table_retreats", "sensor_holds"};
   return v;
 }
 
@@ -542,11 +542,12 @@ std::string renderReport(const TrialsCsv& csv, const ReportInfo& info, const Pap
   // Every cell, with times and how often each correction and reflex fired.
   const std::vector<std::string> short_names = {"y corr", "z corr", "parallel", "centring",
                                                 "regrasp", "r:lost", "r:adduct", "r:missed",
-                                                "table"};
+                                                "table", "holds"};
   md << "## All cells: time to lift, corrections and reflexes\n\n"
         "Counter columns: `trials in which it fired / times fired in all`. Columns: y/z "
         "alignment corrections, parallel-face retries, centring moves, regrasps, reflexes "
-        "(object lost, adduction, finger missed), table retreats. Median time to lift over the "
+        "(object lost, adduction, finger missed), table retreats, sensor holds (the hand stopped "
+        "for a silent sensor stream). Median time to lift over the "
         "successful trials (s, sim time).\n\n";
   md << "| object | condition | controller | success | Wilson 95 % | paper | median lift (s) | outcomes";
   for (const auto& s : short_names) md << " | " << s;

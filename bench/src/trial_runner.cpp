@@ -158,6 +158,7 @@ TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const Runner
     }
     bool timed_out = false;
     std::string traced_phase;
+    bool traced_hold = false;
     double next_sample_s = 0.0;
     HandStateSample last_hand;
     // One line of state, for diagnosis only (never fed back): ground truth palm and object
@@ -223,6 +224,13 @@ TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const Runner
           if (controller->status().done()) break;
         }
       }
+      if (config.trace && controller->status().sensor_hold != traced_hold) {
+        // A sensor hold begins (its message names the silent stream) or ends.
+        traced_hold = controller->status().sensor_hold;
+        std::fprintf(config.trace, "  t=%8.3f %-15s %s\n", t,
+                     traced_hold ? "sensor hold" : "hold ended",
+                     traced_hold ? controller->status().message.c_str() : "");
+      }
       if (config.trace && controller->status().phase != traced_phase) {
         traced_phase = controller->status().phase;
         std::fprintf(config.trace, "  t=%8.3f %-15s object z %.4f  %s\n", t, traced_phase.c_str(),
@@ -274,7 +282,7 @@ TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const Runner
 std::string csvHeader() {
   return "object,condition,controller,trial,seed,success,outcome,time_to_lift_s,sim_time_s,"
          "y_corrections,z_corrections,parallel_retries,centring_moves,regrasps,"
-         "reflex_object_lost,reflex_adduction,reflex_finger_missed,table_retreats,"
+         "reflex_object_lost,reflex_adduction,reflex_finger_missed,table_retreats,sensor_holds,"
          "peak_commanded_force_n,max_true_force_n,sim_params_hash";
 }
 
@@ -283,12 +291,12 @@ std::string csvRow(const TrialResult& r) {
   char buf[512];
   std::snprintf(buf, sizeof(buf),
                 "%s,%s,%s,%d,%" PRIu64
-                ",%d,%s,%.4f,%.4f,%d,%d,%d,%d,%d,%d,%d,%d,%d,%.4f,%.4f,%016" PRIx64,
+                ",%d,%s,%.4f,%.4f,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%.4f,%.4f,%016" PRIx64,
                 r.object.c_str(), r.condition.c_str(), toString(r.controller), r.trial, r.seed,
                 r.success ? 1 : 0, toString(r.outcome), r.time_to_lift_s, r.sim_time_s,
                 c.y_alignment_corrections, c.z_alignment_corrections, c.parallel_face_retries,
                 c.centring_moves, c.regrasps, c.reflex_object_lost, c.reflex_adduction,
-                c.reflex_finger_missed, c.table_retreats, r.peak_commanded_force_n,
+                c.reflex_finger_missed, c.table_retreats, c.sensor_holds, r.peak_commanded_force_n,
                 r.max_true_force_n, r.sim_params_hash);
   return buf;
 }

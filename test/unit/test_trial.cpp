@@ -196,7 +196,7 @@ TEST(TrialRunner, SeedsAndCsvAreDeterministic) {
   r.sim_time_s = 20.0;
   r.sim_params_hash = 0xabc;
   EXPECT_EQ(rgb::csvRow(r),
-            "box2,optimal,naive,3,7,1,SUCCEEDED,0.3333,20.0000,0,0,0,0,0,0,0,0,0,0.0000,0.0000,"
+            "box2,optimal,naive,3,7,1,SUCCEEDED,0.3333,20.0000,0,0,0,0,0,0,0,0,0,0,0.0000,0.0000,"
             "0000000000000abc");
   const std::string header = rgb::csvHeader(), row = rgb::csvRow(r);
   EXPECT_EQ(std::count(header.begin(), header.end(), ','), std::count(row.begin(), row.end(), ','));
