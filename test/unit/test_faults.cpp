@@ -2,7 +2,11 @@
 // sensor stream, determinism per seed, and an in-process trial whose stream freezes mid-grasp.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <cmath>
 #include <map>
 #include <string>
@@ -425,6 +429,119 @@ TEST(FaultTrial, StreamFrozenMidGraspEndsSensorFaultWithinThreePeriods) {
       const double periods = mode[0] == '\0' ? 3.0 : 8.0;
       EXPECT_LE(latency, periods * c.period_s + kStep + 1e-9) << spec << ": " << r.message;
     }
+  }
+}
+
+// A stream that stops (publishes nothing) mid-grasp cannot be told from random loss before its
+// *_silent_s (8 periods), but the hand must not go on blind: within 3 periods (+ the 1 ms tick
+// that notices) the robust controller stops it (fingers HOLD: the simulated finger joints stand
+// still from then on), and at 8 periods it ends SENSOR_FAULT. Read from the runner's trace: the
+// "sensor hold" line, the phase line of "done", and one state line per 1 ms (joint angles).
+TEST(FaultTrial, StreamStoppedMidGraspStopsTheHandWithinThreePeriodsAndFaultsAtEight) {
+  const rgs::ObjectCatalog catalog = rgs::ObjectCatalog::builtin();
+  const std::vector<rgs::ErrorCondition> conditions = rgs::paperConditions();
+  const rgs::ErrorCondition* optimal = rgs::findCondition(conditions, "optimal");
+  ASSERT_NE(optimal, nullptr);
+  const rgp::ControllerType robust = rgp::ControllerType::kRobust;
+  const uint64_t seed = rgb::trialSeed(1, "box2", "optimal", robust, 0);
+  const rgs::TrialSetup setup =
+      rgs::makeTrial(catalog.get("box2"), *optimal, robust, seed, rgp::HandGeometry{});
+  rgb::RunnerConfig clean_cfg;
+  clean_cfg.hold_s = 0.0;
+  const rgb::TrialResult clean = rgb::runTrial(setup, 0, clean_cfg);
+  ASSERT_GT(clean.sim_time_s, 2.0);
+  EXPECT_EQ(clean.counters.sensor_holds, 0);
+  struct Case {
+    const char* channel;
+    const char* stream;
+    double period_s;
+    double at;      ///< fraction of the clean grasp
+    bool closing;   ///< the fingers close at about 20 deg/s then (checked before the stop)
+  };
+  // 60 % into it, and 45 % (the first close, fingers still some way from the box).
+  const Case cases[] = {{"wrist_ft", "WRIST_FT", 0.001, 0.6, false},
+                        {"hand_state", "HAND_STATE", 0.005, 0.6, false},
+                        {"tactile", "TACTILE", 0.020, 0.6, false},
+                        {"hand_state", "HAND_STATE", 0.005, 0.45, true},
+                        {"tactile", "TACTILE", 0.020, 0.45, true}};
+  for (const Case& c : cases) {
+    const double stop_t = std::floor(c.at * clean.sim_time_s * 100.0) / 100.0 + 0.0005;
+    rgb::RunnerConfig cfg;
+    cfg.hold_s = 0.1;  // the hand keeps its last (held) command this long after the fault
+    char spec[128];
+    std::snprintf(spec, sizeof(spec), "freeze=%s@%.4f:stop", c.channel, stop_t);
+    cfg.faults = parsed(spec);
+    std::FILE* trace = std::tmpfile();
+    ASSERT_NE(trace, nullptr);
+    cfg.trace = trace;
+    cfg.trace_period_s = 0.001;
+    const rgb::TrialResult r = rgb::runTrial(setup, 0, cfg);
+    std::rewind(trace);
+    double hold_t = -1.0, done_t = -1.0;
+    std::vector<std::pair<double, std::array<double, 3>>> joints;  // proximal angles (deg)
+    char line[4096];
+    while (std::fgets(line, sizeof(line), trace)) {
+      const std::string s = line;
+      double t = 0.0;
+      if (std::sscanf(line, " t=%lf", &t) != 1) continue;
+      if (s.find(" sensor hold ") != std::string::npos && hold_t < 0.0) {
+        hold_t = t;
+        EXPECT_NE(s.find(std::string(c.stream) + " silent"), std::string::npos) << spec << s;
+        EXPECT_NE(s.find("hand stopped, waiting"), std::string::npos) << spec << s;
+      }
+      if (s.rfind("  t=", 0) == 0 && s.find(" done ") != std::string::npos) done_t = t;
+      const size_t q = s.find("| q ");
+      if (s.rfind("    t=", 0) == 0 && q != std::string::npos) {
+        std::array<double, 3> a{};
+        const char* p = line + q + 4;
+        bool ok = true;
+        for (double& v : a) {
+          char* e = nullptr;
+          v = std::strtod(p, &e);
+          ok = ok && e != p;
+          p = std::strchr(e, ' ');  // past "/distal[b][s]"
+          if (!p) break;
+        }
+        if (ok) joints.push_back({t, a});
+      }
+    }
+    std::fclose(trace);
+    EXPECT_EQ(r.outcome, rgp::Outcome::kSensorFault) << spec << ": " << r.message;
+    EXPECT_NE(r.message.find(c.stream), std::string::npos) << spec << ": " << r.message;
+    EXPECT_NE(r.message.find("hand stopped"), std::string::npos) << spec << ": " << r.message;
+    EXPECT_EQ(r.counters.sensor_holds, 1) << spec;
+    ASSERT_GT(hold_t, 0.0) << spec << ": no sensor hold";
+    ASSERT_GT(done_t, 0.0) << spec;
+    // Stopped within 3 periods, plus at most one 1 ms tick; the fault at 8.
+    EXPECT_GT(hold_t - stop_t, 0.0) << spec;
+    EXPECT_LE(hold_t - stop_t, 3.0 * c.period_s + kStep + 1e-6) << spec;
+    EXPECT_GT(done_t - stop_t, 7.0 * c.period_s) << spec;
+    EXPECT_LE(done_t - stop_t, 8.0 * c.period_s + kStep + 1e-6) << spec;
+    // The simulated fingers stand still from a few ms after the hold to the end of the run
+    // (fault + hold_s); over as long a window before the stop they moved.
+    auto moved = [&](double from, double to) {
+      const std::array<double, 3>* ref = nullptr;
+      double deg = 0.0;
+      for (const auto& [t, a] : joints) {
+        if (t < from - 1e-9 || t > to + 1e-9) continue;
+        if (!ref) ref = &a;
+        for (int f = 0; f < 3; ++f) deg = std::max(deg, std::abs(a[f] - (*ref)[f]));
+      }
+      return ref ? deg : -1.0;
+    };
+    const double end_t = joints.empty() ? 0.0 : joints.back().first;
+    const double after = moved(hold_t + 0.005, end_t);
+    const double before = moved(stop_t - (end_t - hold_t - 0.005), stop_t);
+    EXPECT_GE(after, 0.0) << spec;
+    EXPECT_LE(after, 0.3) << spec << ": a finger moved after the hold";
+    if (c.closing) {
+      EXPECT_GT(before, 1.0) << spec << ": the fingers were not closing before the stop";
+    }
+    std::printf("[ hold     ] %-28s stop %.4f s: held after %.1f ms, SENSOR_FAULT after %.1f ms; "
+                "fingers moved %.1f deg in the %.0f ms before the stop, %.1f deg after the "
+                "hold + 5 ms\n",
+                spec, stop_t, 1e3 * (hold_t - stop_t), 1e3 * (done_t - stop_t), before,
+                1e3 * (end_t - hold_t - 0.005), after);
   }
 }
 
