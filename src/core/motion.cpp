@@ -7,7 +7,11 @@ namespace robust_grasp_primitive {
 
 PalmMotion::PalmMotion(const Pose& from, const Pose& to, double start_time_s,
                        double linear_speed_m_s, double angular_speed_rad_s)
-    : from_(from), to_(to), start_s_(start_time_s) {
+    : from_(from),
+      to_(to),
+      start_s_(start_time_s),
+      linear_speed_m_s_(linear_speed_m_s),
+      angular_speed_rad_s_(angular_speed_rad_s) {
   const double distance = (to.position_m - from.position_m).norm();
   const double angle = from.orientation.angularDistance(to.orientation);
   const double t_lin = linear_speed_m_s > 0.0 ? distance / linear_speed_m_s : 0.0;
@@ -30,6 +34,11 @@ double PalmMotion::progress(double time_s) const {
   if (t < r) return 0.5 * v * t * t / r;
   if (t > T - r) return 1.0 - 0.5 * v * (T - t) * (T - t) / r;
   return 0.5 * v * r + v * (t - r);
+}
+
+PalmMotion PalmMotion::resumedFrom(const Pose& at, double time_s) const {
+  if (finished(time_s)) return *this;
+  return PalmMotion(at, to_, time_s, linear_speed_m_s_, angular_speed_rad_s_);
 }
 
 PalmMotion PalmMotion::hold(const Pose& at, double time_s) {

@@ -478,9 +478,15 @@ void RobustController::beginSensorHold(const char* stream, double silent_s, doub
 }
 
 void RobustController::endSensorHold(double t) {
-  // The FSM's clock skips the time held: every phase time and the palm motion go on from the
-  // tick the hold began, so the palm does not jump and no phase timer ran while stopped.
+  // The FSM's clock skips the time held: every phase time goes on from the tick the hold
+  // began, and no phase timer ran while stopped. The palm stood still at commanded_: the motion
+  // it was on goes on from there to the same target, ramping up from rest (going on at full
+  // speed would be a velocity step, which the compliant wrist reads as a contact: measured, a
+  // false contact that ended an approach 1 cm above box2), and a close's retreat restarts from
+  // rest too.
   paused_s_ += t - hold_start_s_;
+  motion_ = motion_.resumedFrom(commanded_, t - paused_s_);
+  retreat_speed_ = 0.0;
   holding_ = false;
   status_.sensor_hold = false;
   status_.message = held_message_;

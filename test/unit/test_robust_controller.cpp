@@ -1194,17 +1194,24 @@ TEST(RobustSensorFaults, SilenceOfFourPeriodsStopsTheHandThenResumesWhereItWas) 
         EXPECT_EQ(ticks[i].outcome, Outcome::kRunning) << what;
       }
       // Resumed where it was: the same hand command again, the palm going on from where it
-      // stopped by no more than one tick's motion (and moving on, in the approach).
+      // stopped without a jump (never more than a tick's motion at the speed it had), ramping
+      // up from rest; in the approach it moves on the same way as before.
       ASSERT_TRUE(ticks[end].hand.has_value()) << what;
       EXPECT_TRUE(sameHandCommand(*ticks[end].hand, before)) << what;
       double step_before = 0.0;
       for (size_t i = first - 10; i < first; ++i)
         step_before = std::max(step_before, (ticks[i].target - ticks[i - 1].target).norm());
-      const double step_back = (ticks[end].target - ticks[end - 1].target).norm();
-      EXPECT_LE(step_back, step_before + 1e-9) << what;
+      double step_after = 0.0;
+      for (size_t i = end; i < ticks.size(); ++i)
+        step_after = std::max(step_after, (ticks[i].target - ticks[i - 1].target).norm());
+      EXPECT_LE((ticks[end].target - ticks[end - 1].target).norm(), 1e-6) << what;
+      EXPECT_LE(step_after, step_before + 1e-9) << what;
       if (cut_in == Phase::kApproach) {
-        EXPECT_GT(step_before, 0.0) << what;
-        EXPECT_GT(step_back, 0.0) << what;
+        const Eigen::Vector3d way = ticks[first - 1].target - ticks[first - 11].target;
+        const Eigen::Vector3d on = ticks.back().target - ticks[end - 1].target;
+        EXPECT_GT(way.norm(), 0.0) << what;
+        EXPECT_GT(on.dot(way), 0.9 * on.norm() * way.norm()) << what;
+        EXPECT_GT(on.norm(), 0.5 * way.norm()) << what << ": the approach did not go on";
       }
       EXPECT_EQ(h.ctrl.history().size(), history_before) << what << ": " << join(h.phaseNames());
       EXPECT_FALSE(h.ctrl.status().sensor_hold) << what;

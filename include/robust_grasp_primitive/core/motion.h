@@ -20,6 +20,11 @@ class PalmMotion {
   bool finished(double time_s) const { return time_s >= start_s_ + duration_s_; }
   double durationS() const { return duration_s_; }
   const Pose& target() const { return to_; }
+  /// The rest of this motion after the palm was stopped at `at` on its way: from `at` to the
+  /// same target at the same speeds, starting from rest at `time_s` with the usual ramp (a
+  /// restart at full speed would be a velocity step). A motion already finished at `time_s`
+  /// is returned as it is.
+  PalmMotion resumedFrom(const Pose& at, double time_s) const;
 
   /// Acceleration and deceleration time of every move (s).
   static constexpr double kRampS = 0.08;
@@ -30,6 +35,7 @@ class PalmMotion {
   Pose from_, to_;
   double start_s_ = 0.0;
   double duration_s_ = 0.0;
+  double linear_speed_m_s_ = 0.0, angular_speed_rad_s_ = 0.0;
 };
 
 /// `pose` moved by `offset_m` along its own axes (hand frame).
