@@ -106,6 +106,7 @@ target_link_libraries(${PROJECT_NAME}_lcm PUBLIC ${PROJECT_NAME}_core ${LCM_LDFL
 add_library(${PROJECT_NAME}_sim_server
   sim/src/sim_options.cpp
   sim/src/sim_server.cpp
+  sim/src/udpm_command_socket.cpp
   sim/src/fault_publishing.cpp)
 target_link_libraries(${PROJECT_NAME}_sim_server PUBLIC ${PROJECT_NAME}_sim ${PROJECT_NAME}_lcm)
 
@@ -238,6 +239,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_sim_physics ${PROJECT_NAME}_sim ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_sim_server test/unit/test_sim_server.cpp)
   target_link_libraries(test_sim_server ${PROJECT_NAME}_sim_server ${GTEST_MAIN_LIBRARIES})
+  catkin_add_gtest(test_udpm_command_socket test/unit/test_udpm_command_socket.cpp)
+  target_link_libraries(test_udpm_command_socket ${PROJECT_NAME}_sim_server ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_naive_controller test/unit/test_naive_controller.cpp)
   target_link_libraries(test_naive_controller ${PROJECT_NAME}_core ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_trial test/unit/test_trial.cpp)

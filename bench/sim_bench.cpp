@@ -33,6 +33,7 @@
 #include "robust_grasp_primitive/sim/sim_params.h"
 #include "robust_grasp_primitive/sim/sim_server.h"
 #include "robust_grasp_primitive/sim/sim_world.h"
+#include "robust_grasp_primitive/sim/udpm_command_socket.h"
 
 namespace rgp = robust_grasp_primitive;
 namespace rgs = robust_grasp_primitive::sim;
@@ -204,10 +205,10 @@ Timing runWorldStepWithLcm(rgs::SimWorld& world, int64_t steps) {
   return timing;
 }
 
-/// Like runWorldStepWithLcm, over UDP multicast as grasp_sim runs by default: the process
-/// subscribes only to its command channels (so its own sensor packets are dropped by LCM's read
-/// thread) and each message costs a sendmsg(). A port of its own keeps it off a running demo.
-Timing runWorldStepWithUdpm(rgs::SimWorld& world, int64_t steps) {
+/// Like runWorldStepWithLcm, over UDP multicast, receiving through LCM as grasp_sim did before
+/// session 6: the instance subscribes to the command channels, so LCM's receive thread sleeps
+/// on a socket that every packet the loop sends wakes. A port of its own keeps it off a demo.
+Timing runWorldStepWithUdpmLcmReceive(rgs::SimWorld& world, int64_t steps) {
   lcm::LCM lcm(kBenchUdpmUrl);
   DrainingSubscriber commands;
   if (!lcm.good() || lcm.getFileno() < 0) {
@@ -230,6 +231,40 @@ Timing runWorldStepWithUdpm(rgs::SimWorld& world, int64_t steps) {
       while (lcm.handleTimeout(0) > 0) {
       }
     }
+  }
+  return watch.elapsed();
+}
+
+/// As grasp_sim --rate max runs today: an LCM instance that only publishes, and the commands
+/// read from grasp_sim's own UdpmCommandSocket on the same group and port, every
+/// kFreeRunDrainSteps steps.
+Timing runWorldStepWithUdpm(rgs::SimWorld& world, int64_t steps) {
+  lcm::LCM lcm(kBenchUdpmUrl);
+  std::unique_ptr<rgs::UdpmCommandSocket> socket;
+  try {
+    socket = std::make_unique<rgs::UdpmCommandSocket>(kBenchUdpmUrl);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sim_bench: %s\n", e.what());
+  }
+  if (!lcm.good() || !socket || !socket->selfTest(lcm, "LCM_SELF_TEST", 500)) {
+    std::fprintf(stderr, "sim_bench: no UDP multicast (%s); `ip route add 224.0.0.0/4 dev lo`\n",
+                 kBenchUdpmUrl);
+    return Timing{};
+  }
+  int64_t commands = 0;
+  for (const char* channel : {rgp::lcm_io::kChannelHandCommand, rgp::lcm_io::kChannelWristCommand,
+                              rgp::lcm_io::kChannelSimCommand}) {
+    socket->subscribe(channel, [&commands](const lcm::ReceiveBuffer*, const std::string&) {
+      ++commands;
+    });
+  }
+  rgs::SimServerStats stats;
+  rgs::SimStateStatus status;
+  const Stopwatch watch;
+  for (int64_t i = 0; i < steps; ++i) {
+    const rgs::StepOutput out = world.step();
+    rgs::publishStepOutput(lcm, world, out, status, &stats);
+    if (i % rgs::kFreeRunDrainSteps == 0) socket->handle(0, 10000);
   }
   return watch.elapsed();
 }
@@ -296,7 +331,8 @@ void usage(FILE* out) {
   std::fputs(
       "usage: sim_bench [--seconds SIM_SECONDS] [--repeats N] [--no-weld]\n"
       "  Times SimWorld::step() and the same loop with LCM publishing (grasp_sim --rate max)\n"
-      "  over memq:// and over udpm:// (ttl=0, port 7797)\n"
+      "  over memq:// and over udpm:// (ttl=0, port 7797; commands read as grasp_sim does, and\n"
+      "  through LCM's own receive thread as before session 6)\n"
       "  on the hand closed on box2, closed on cylinder2 and in free air.\n"
       "  --seconds S   simulated seconds timed per repeat (default 10)\n"
       "  --repeats N   repeats per scene and variant; the median is reported (default 3)\n"
@@ -365,7 +401,8 @@ int main(int argc, char** argv) {
     const std::vector<Variant> variants = {{"bare_ode", runPhysicsOnly},
                                            {"world_step", runWorldStep},
                                            {"step+lcm memq", runWorldStepWithLcm},
-                                           {"step+lcm udpm", runWorldStepWithUdpm}};
+                                           {"step+lcm udpm", runWorldStepWithUdpm},
+                                           {"udpm, LCM rx", runWorldStepWithUdpmLcmReceive}};
 
     std::printf(
         "sim_bench: params %016llx, step %.4f s, %.1f sim s per repeat, %d repeats, welding %s\n",

@@ -22,6 +22,7 @@
 #include "robust_grasp_primitive/lcm/codec.h"
 #include "robust_grasp_primitive/lcm/conversions.h"
 #include "robust_grasp_primitive/lcm/subscribe.h"
+#include "robust_grasp_primitive/sim/udpm_command_socket.h"
 #include "robust_grasp_primitive/sim/fault_publishing.h"
 
 namespace robust_grasp_primitive {
@@ -179,6 +180,8 @@ struct SimServer::Impl {
   std::unique_ptr<lcm::LCM> owned_lcm;
   lcm::LCM* lcm = nullptr;
   std::vector<lcm::Subscription*> subscriptions;
+  /// An owned udpm:// instance only publishes; commands come in here (udpm_command_socket.h).
+  std::unique_ptr<UdpmCommandSocket> command_socket;
   std::atomic<bool> stop_requested{false};
   ProgressCallback progress;
 
@@ -231,11 +234,22 @@ struct SimServer::Impl {
     } else {
       owned_lcm = std::make_unique<lcm::LCM>(options.lcm_url);
       if (!owned_lcm->good()) throw std::runtime_error(lcmOpenError(options.lcm_url));
-      // udpm sets up its receive side (and runs LCM's multicast self test) lazily, on the first
-      // subscribe or handle. If that fails, LCM retries it on every later handle, each time
-      // waiting for the self test: the sim would crawl and never hear a command. Trigger it
-      // here, once, and fail with a clear message instead.
-      if (owned_lcm->getFileno() < 0) {
+      if (UdpmCommandSocket::handles(options.lcm_url)) {
+        // LCM's udpm receive side is never set up (nothing subscribes through owned_lcm): the
+        // commands are read from a socket of our own, joined to the same group and port. Its
+        // self test, like LCM's, makes a machine without a multicast route fail here, once.
+        try {
+          command_socket = std::make_unique<UdpmCommandSocket>(options.lcm_url);
+        } catch (const std::exception& e) {
+          throw std::runtime_error(lcmOpenError(options.lcm_url) + " (" + e.what() + ")");
+        }
+        if (!command_socket->selfTest(*owned_lcm, "LCM_SELF_TEST", 500)) {
+          throw std::runtime_error(lcmOpenError(options.lcm_url) +
+                                   " (multicast did not loop back: self test failed)");
+        }
+      } else if (owned_lcm->getFileno() < 0) {
+        // Other providers set up their receive side lazily too; fail here, once, instead of
+        // retrying at every handle.
         throw std::runtime_error(lcmOpenError(options.lcm_url) +
                                  " (LCM could not receive: its self test failed)");
       }
@@ -256,6 +270,11 @@ struct SimServer::Impl {
   // Not lcm->subscribe(channel, &Impl::method, this): see lcm/subscribe.h (g++ -fsanitize=vptr).
   template <lcm_io::RawHandler<Impl> Handler>
   void subscribe(const char* channel) {
+    if (command_socket) {
+      command_socket->subscribe(channel, [this](const lcm::ReceiveBuffer* rbuf,
+                                                const std::string& ch) { (this->*Handler)(rbuf, ch); });
+      return;
+    }
     lcm::Subscription* s = lcm_io::subscribeMethod<Impl, Handler>(*lcm, channel, this);
     if (!s) throw std::runtime_error(std::string("could not subscribe to LCM channel ") + channel);
     subscriptions.push_back(s);
@@ -436,13 +455,40 @@ struct SimServer::Impl {
 
   /// Handles everything already pending, without blocking.
   void drain() {
+    if (command_socket) {
+      command_socket->handle(0, kMaxMessagesPerDrain);
+      noteUnreadable();
+      return;
+    }
     for (int i = 0; i < kMaxMessagesPerDrain; ++i) {
       if (lcm->handleTimeout(0) <= 0) break;
     }
   }
 
+  /// Datagrams the command socket could not read count as malformed commands, as a packet
+  /// LCM would have dropped and a command that did not decode do.
+  void noteUnreadable() {
+    const int64_t unreadable = command_socket->malformed();
+    if (unreadable == unreadable_seen) return;
+    stats.malformed_commands += unreadable - unreadable_seen;
+    unreadable_seen = unreadable;
+    if (shouldReport(stats.malformed_commands)) {
+      std::fprintf(stderr,
+                   "grasp_sim: dropped an unreadable LCM datagram (not one LCM message) (%lld "
+                   "malformed so far)\n",
+                   static_cast<long long>(stats.malformed_commands));
+    }
+  }
+  int64_t unreadable_seen = 0;
+
   /// Blocks up to `timeout_ms` for one message, then drains the rest.
   void waitAndDrain(int timeout_ms) {
+    if (command_socket) {
+      const int r = command_socket->handle(std::max(0, timeout_ms), kMaxMessagesPerDrain);
+      noteUnreadable();
+      if (r < 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      return;
+    }
     const int r = lcm->handleTimeout(std::max(0, timeout_ms));
     if (r < 0) {
       // select() was interrupted (a signal) or the provider failed: do not spin on it.

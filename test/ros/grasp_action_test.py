@@ -416,10 +416,19 @@ class FrozenWrist(unittest.TestCase):
         self.assertIn("hold", r.message)
         # At the freeze, not before it (another cause) nor long after it: the node's clock
         # stopped at the last stamp before the freeze, the other streams' went on a little.
-        frozen_stamp = s.now()
+        # The stamp is the node's (in its message): this process's own wrench subscriber may be
+        # a few samples behind when the result comes in (2 ms once, under load), so it is only
+        # required to reach that stamp, and to stay there (frozen).
+        m = re.search(r"repeat the stamp ([0-9.]+) s", r.message)
+        self.assertIsNotNone(m, "%s: no frozen stamp in %r" % (label, r.message))
+        frozen_stamp = float(m.group(1))
         self.assertGreaterEqual(frozen_stamp, self.FREEZE_AT_S - 1.5 * self.WRIST_PERIOD_S,
                                 "%s: ended before the freeze: %s" % (label, r.message))
         self.assertLess(frozen_stamp, self.FREEZE_AT_S, label)
+        self.assertTrue(wait_until(lambda: s.now() >= frozen_stamp - 1e-6, 2.0),
+                        "%s: wrenches here stopped at %.4f s, before the node's %.4f s"
+                        % (label, s.now(), frozen_stamp))
+        self.assertLess(s.now(), self.FREEZE_AT_S, "%s: the wrench stamp went on" % label)
         # The joint states went on past the freeze. Seen by this process's own subscriber,
         # which may be a few messages behind the node's when the result comes in (it was 30 ms
         # behind once under load), so allow it a moment to catch up.

@@ -1,0 +1,75 @@
+// UdpmCommandSocket: grasp_sim's receive side on a udpm:// URL, without LCM's receive thread.
+//
+// Why: an lcm::LCM instance that subscribes to anything on udpm runs a receive thread that
+// sleeps in select() on a socket joined to the multicast group. Every datagram the sim itself
+// publishes (1350 per simulated second) lands on that socket too and wakes that thread, and on
+// the development VM a wake-up costs more than the send: lcm_publish measured 4.3 us per message
+// with no subscription and 7-11 us with one (docs/sim_parameters.md, "What LCM costs"). This
+// socket is joined to the same group and port but nobody sleeps on it while the sim publishes:
+// the sim reads it itself, without blocking, when it looks for commands (and waits on it with
+// poll() only in lockstep and paced waits), several datagrams per recvmmsg().
+//
+// Only LCM's small-message datagram ("LC02": magic, sequence number, channel, NUL, payload) is
+// parsed; commands are far below LCM's fragmentation size. A fragmented ("LC03") or otherwise
+// unreadable datagram is counted and dropped; datagrams on channels without a handler (the
+// sim's own sensor streams, other peers' traffic) are skipped. Handlers get an
+// lcm::ReceiveBuffer as from LCM, in arrival order, in the calling thread.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+namespace robust_grasp_primitive {
+namespace sim {
+
+class UdpmCommandSocket {
+ public:
+  using Handler = std::function<void(const lcm::ReceiveBuffer* rbuf, const std::string& channel)>;
+
+  /// Parses `url` (udpm://GROUP:PORT[?options]), binds to PORT and joins GROUP. Throws
+  /// std::runtime_error with the reason when any of that fails.
+  explicit UdpmCommandSocket(const std::string& url);
+  ~UdpmCommandSocket();
+  UdpmCommandSocket(const UdpmCommandSocket&) = delete;
+  UdpmCommandSocket& operator=(const UdpmCommandSocket&) = delete;
+
+  /// True for the URLs this class reads (udpm://..., or empty = LCM's default udpm URL).
+  static bool handles(const std::string& url);
+
+  /// Calls `handler` for every datagram on exactly `channel`.
+  void subscribe(const std::string& channel, Handler handler);
+
+  /// Waits up to `timeout_ms` (0: not at all) for datagrams, then dispatches what is queued,
+  /// at most `max_messages` handler calls. Returns the number of handler calls, or -1 when the
+  /// wait was interrupted or the socket failed.
+  int handle(int timeout_ms, int max_messages);
+
+  /// Sends one empty LCM message on `probe_channel` through `lcm` and waits up to
+  /// `timeout_ms` for it to come back on this socket: false when multicast does not loop back
+  /// here (no route, a firewall), which would leave the sim deaf to every command.
+  bool selfTest(lcm::LCM& lcm, const std::string& probe_channel, int timeout_ms);
+
+  /// Datagrams dropped as unreadable (not LC02, truncated, no channel terminator, fragments).
+  int64_t malformed() const { return malformed_; }
+
+ private:
+  /// Reads what is queued into the batch buffers; returns the datagram count (0: none).
+  int readBatch();
+  bool dispatch(const char* data, size_t size, int64_t recv_utime);
+
+  int fd_ = -1;
+  std::vector<std::pair<std::string, Handler>> handlers_;
+  std::vector<std::vector<char>> buffers_;
+  std::vector<size_t> sizes_;
+  size_t next_ = 0, count_ = 0;  ///< the batch: buffers_[next_ .. count_) not yet dispatched
+  int64_t malformed_ = 0;
+  std::string probe_channel_;
+  bool probe_seen_ = false;
+};
+
+}  // namespace sim
+}  // namespace robust_grasp_primitive

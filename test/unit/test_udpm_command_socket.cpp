@@ -1,0 +1,104 @@
+// UdpmCommandSocket: grasp_sim's own receive side on udpm:// (no LCM receive thread).
+// Needs UDP multicast on loopback, as the rostests do; port 7723 is this test's own.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include "robust_grasp_primitive/sim/udpm_command_socket.h"
+
+using robust_grasp_primitive::sim::UdpmCommandSocket;
+
+namespace {
+
+constexpr const char* kUrl = "udpm://239.255.76.67:7723?ttl=0";
+
+/// Sends `bytes` as one datagram to kUrl's group and port, bypassing LCM.
+void sendRaw(const std::string& bytes) {
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  const unsigned char ttl = 0, loop = 1;
+  setsockopt(fd, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof ttl);
+  setsockopt(fd, IPPROTO_IP, IP_MULTICAST_LOOP, &loop, sizeof loop);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(7723);
+  inet_pton(AF_INET, "239.255.76.67", &to.sin_addr);
+  EXPECT_EQ(sendto(fd, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&to),
+                   sizeof to),
+            static_cast<ssize_t>(bytes.size()));
+  close(fd);
+}
+
+/// Handles until `want` handler calls came or 2 s passed.
+int handleUntil(UdpmCommandSocket& s, int want) {
+  int calls = 0;
+  for (int i = 0; i < 200 && calls < want; ++i) {
+    const int r = s.handle(10, 1000);
+    if (r > 0) calls += r;
+  }
+  return calls;
+}
+
+}  // namespace
+
+TEST(UdpmCommandSocket, DeliversLcmMessagesOnItsChannelsOnlyInOrder) {
+  lcm::LCM lcm(kUrl);  // publishes only: never subscribes
+  ASSERT_TRUE(lcm.good());
+  UdpmCommandSocket socket(kUrl);
+  ASSERT_TRUE(socket.selfTest(lcm, "LCM_SELF_TEST", 500)) << "no multicast on loopback?";
+  std::vector<std::string> got;
+  socket.subscribe("HAND_COMMAND", [&](const lcm::ReceiveBuffer* rb, const std::string& ch) {
+    got.push_back(ch + ":" + std::string(static_cast<const char*>(rb->data), rb->data_size));
+  });
+  lcm.publish("HAND_COMMAND", "one", 3);
+  lcm.publish("HAND_COMMANDS", "not mine", 8);  // exact names, not prefixes
+  lcm.publish("WRIST_FT", "sensor", 6);
+  lcm.publish("HAND_COMMAND", "", 0);
+  lcm.publish("HAND_COMMAND", "three", 5);
+  EXPECT_EQ(handleUntil(socket, 3), 3);
+  EXPECT_EQ(got, (std::vector<std::string>{"HAND_COMMAND:one", "HAND_COMMAND:",
+                                           "HAND_COMMAND:three"}));
+  EXPECT_EQ(socket.malformed(), 0);
+  // Nothing more is waiting: a wait times out with no call.
+  EXPECT_EQ(socket.handle(20, 1000), 0);
+}
+
+TEST(UdpmCommandSocket, UnreadableDatagramsAreCountedAndDropped) {
+  lcm::LCM lcm(kUrl);
+  ASSERT_TRUE(lcm.good());
+  UdpmCommandSocket socket(kUrl);
+  ASSERT_TRUE(socket.selfTest(lcm, "LCM_SELF_TEST", 500));
+  int calls = 0;
+  socket.subscribe("SIM_COMMAND", [&](const lcm::ReceiveBuffer*, const std::string&) { ++calls; });
+  const std::string lc02("LC02\0\0\0\1", 8), lc03("LC03\0\0\0\1", 8);
+  sendRaw("junk");                             // too short
+  sendRaw(std::string("XXXX\0\0\0\1SIM_COMMAND\0x", 21));  // bad magic
+  sendRaw(lc02 + "SIM_COMMAND");              // no channel terminator
+  sendRaw(lc03 + std::string(20, '\0'));      // a fragment of a large message
+  sendRaw(lc02 + std::string("SIM_COMMAND\0ok", 14));  // a good one after them
+  EXPECT_EQ(handleUntil(socket, 1), 1);
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(socket.malformed(), 4);
+}
+
+TEST(UdpmCommandSocket, BadUrlsSayWhatIsWrong) {
+  EXPECT_FALSE(UdpmCommandSocket::handles("memq://"));
+  EXPECT_TRUE(UdpmCommandSocket::handles(kUrl));
+  for (const char* url : {"udpm://239.255.76.67:notaport", "udpm://not.an.address:7723",
+                          "udpm://239.255.76.67:70000", "memq://"}) {
+    try {
+      UdpmCommandSocket s(url);
+      ADD_FAILURE() << url << " accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_FALSE(std::string(e.what()).empty()) << url;
+    }
+  }
+}
