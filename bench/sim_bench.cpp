@@ -172,6 +172,21 @@ struct DrainingSubscriber {
   void onMessage(const lcm::ReceiveBuffer*, const std::string&) { ++received; }
 };
 
+/// The loop every LCM variant times: step, encode + publish every due sample through the
+/// server's own publishing code, then `drain(i)` (the variant's look at what came in).
+template <class Drain>
+Timing timeStepAndPublish(rgs::SimWorld& world, int64_t steps, lcm::LCM& lcm, Drain drain,
+                          rgs::SimServerStats* stats) {
+  rgs::SimStateStatus status;
+  const Stopwatch watch;
+  for (int64_t i = 0; i < steps; ++i) {
+    const rgs::StepOutput out = world.step();
+    rgs::publishStepOutput(lcm, world, out, status, stats);
+    drain(i);
+  }
+  return watch.elapsed();
+}
+
 /// What grasp_sim --rate max does per step: step, encode + publish every due sample through the
 /// server's own publishing code, and drain the LCM instance without blocking.
 Timing runWorldStepWithLcm(rgs::SimWorld& world, int64_t steps) {
@@ -187,15 +202,13 @@ Timing runWorldStepWithLcm(rgs::SimWorld& world, int64_t steps) {
                                                                                   &sub);
   }
   rgs::SimServerStats stats;
-  rgs::SimStateStatus status;
-  const Stopwatch watch;
-  for (int64_t i = 0; i < steps; ++i) {
-    const rgs::StepOutput out = world.step();
-    rgs::publishStepOutput(lcm, world, out, status, &stats);
-    while (lcm.handleTimeout(0) > 0) {
-    }
-  }
-  const Timing timing = watch.elapsed();
+  const Timing timing = timeStepAndPublish(
+      world, steps, lcm,
+      [&lcm](int64_t) {
+        while (lcm.handleTimeout(0) > 0) {
+        }
+      },
+      &stats);
   const int64_t published = stats.published_wrist_ft + stats.published_hand_state +
                             stats.published_tactile + stats.published_sim_state;
   if (sub.received != published) {
@@ -222,17 +235,14 @@ Timing runWorldStepWithUdpmLcmReceive(rgs::SimWorld& world, int64_t steps) {
                                                                                   &commands);
   }
   rgs::SimServerStats stats;
-  rgs::SimStateStatus status;
-  const Stopwatch watch;
-  for (int64_t i = 0; i < steps; ++i) {
-    const rgs::StepOutput out = world.step();
-    rgs::publishStepOutput(lcm, world, out, status, &stats);
-    if (i % rgs::kFreeRunDrainSteps == 0) {
-      while (lcm.handleTimeout(0) > 0) {
-      }
-    }
-  }
-  return watch.elapsed();
+  return timeStepAndPublish(
+      world, steps, lcm,
+      [&lcm](int64_t i) {
+        if (i % rgs::kFreeRunDrainSteps != 0) return;
+        while (lcm.handleTimeout(0) > 0) {
+        }
+      },
+      &stats);
 }
 
 /// As grasp_sim --rate max runs today: an LCM instance that only publishes, and the commands
@@ -259,14 +269,12 @@ Timing runWorldStepWithUdpm(rgs::SimWorld& world, int64_t steps) {
     });
   }
   rgs::SimServerStats stats;
-  rgs::SimStateStatus status;
-  const Stopwatch watch;
-  for (int64_t i = 0; i < steps; ++i) {
-    const rgs::StepOutput out = world.step();
-    rgs::publishStepOutput(lcm, world, out, status, &stats);
-    if (i % rgs::kFreeRunDrainSteps == 0) socket->handle(0, 10000);
-  }
-  return watch.elapsed();
+  return timeStepAndPublish(
+      world, steps, lcm,
+      [&socket](int64_t i) {
+        if (i % rgs::kFreeRunDrainSteps == 0) socket->handle(0, 10000);
+      },
+      &stats);
 }
 
 /// The floor under any LCM-over-UDP figure: thread CPU seconds per datagram of `bytes` sent

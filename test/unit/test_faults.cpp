@@ -9,6 +9,7 @@
 #include <cstring>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -384,20 +385,33 @@ TEST(FaultInjector, ControllerRoundsCarryTheKthArrivalOfEachChannel) {
 // In-process trials: a stream frozen mid-grasp ends SENSOR_FAULT within 3 of its periods
 // (counted from the freeze, plus at most the one 1 ms control tick that notices it).
 
-TEST(FaultTrial, StreamFrozenMidGraspEndsSensorFaultWithinThreePeriods) {
+/// Box2, optimal condition, robust controller, trial 0 of seed 1 (the trial both FaultTrial
+/// stream tests fault), and its clean run without the hold after the goal.
+struct Box2OptimalTrial {
+  rgs::TrialSetup setup;
+  rgb::TrialResult clean;
+};
+Box2OptimalTrial box2OptimalTrial() {
   const rgs::ObjectCatalog catalog = rgs::ObjectCatalog::builtin();
   const std::vector<rgs::ErrorCondition> conditions = rgs::paperConditions();
   const rgs::ErrorCondition* optimal = rgs::findCondition(conditions, "optimal");
-  ASSERT_NE(optimal, nullptr);
+  if (optimal == nullptr) throw std::runtime_error("no optimal condition");
   const rgp::ControllerType robust = rgp::ControllerType::kRobust;
   const uint64_t seed = rgb::trialSeed(1, "box2", "optimal", robust, 0);
-  const rgs::TrialSetup setup =
-      rgs::makeTrial(catalog.get("box2"), *optimal, robust, seed, rgp::HandGeometry{});
-
-  // The clean trial, to freeze at a time when the grasp is under way (past its midpoint).
+  Box2OptimalTrial t{rgs::makeTrial(catalog.get("box2"), *optimal, robust, seed,
+                                    rgp::HandGeometry{}),
+                     rgb::TrialResult{}};
   rgb::RunnerConfig clean_cfg;
   clean_cfg.hold_s = 0.0;
-  const rgb::TrialResult clean = rgb::runTrial(setup, 0, clean_cfg);
+  t.clean = rgb::runTrial(t.setup, 0, clean_cfg);
+  return t;
+}
+
+TEST(FaultTrial, StreamFrozenMidGraspEndsSensorFaultWithinThreePeriods) {
+  // The clean trial, to freeze at a time when the grasp is under way (past its midpoint).
+  const Box2OptimalTrial trial = box2OptimalTrial();
+  const rgs::TrialSetup& setup = trial.setup;
+  const rgb::TrialResult& clean = trial.clean;
   ASSERT_NE(clean.outcome, rgp::Outcome::kRunning);
   ASSERT_GT(clean.sim_time_s, 2.0);
   // A time on no stream's sample grid edge, 60 % into the grasp.
@@ -438,17 +452,9 @@ TEST(FaultTrial, StreamFrozenMidGraspEndsSensorFaultWithinThreePeriods) {
 // still from then on), and at 8 periods it ends SENSOR_FAULT. Read from the runner's trace: the
 // "sensor hold" line, the phase line of "done", and one state line per 1 ms (joint angles).
 TEST(FaultTrial, StreamStoppedMidGraspStopsTheHandWithinThreePeriodsAndFaultsAtEight) {
-  const rgs::ObjectCatalog catalog = rgs::ObjectCatalog::builtin();
-  const std::vector<rgs::ErrorCondition> conditions = rgs::paperConditions();
-  const rgs::ErrorCondition* optimal = rgs::findCondition(conditions, "optimal");
-  ASSERT_NE(optimal, nullptr);
-  const rgp::ControllerType robust = rgp::ControllerType::kRobust;
-  const uint64_t seed = rgb::trialSeed(1, "box2", "optimal", robust, 0);
-  const rgs::TrialSetup setup =
-      rgs::makeTrial(catalog.get("box2"), *optimal, robust, seed, rgp::HandGeometry{});
-  rgb::RunnerConfig clean_cfg;
-  clean_cfg.hold_s = 0.0;
-  const rgb::TrialResult clean = rgb::runTrial(setup, 0, clean_cfg);
+  const Box2OptimalTrial trial = box2OptimalTrial();
+  const rgs::TrialSetup& setup = trial.setup;
+  const rgb::TrialResult& clean = trial.clean;
   ASSERT_GT(clean.sim_time_s, 2.0);
   EXPECT_EQ(clean.counters.sensor_holds, 0);
   struct Case {
