@@ -256,7 +256,7 @@ Timing runWorldStepWithUdpm(rgs::SimWorld& world, int64_t steps) {
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sim_bench: %s\n", e.what());
   }
-  if (!lcm.good() || !socket || !socket->selfTest(lcm, "LCM_SELF_TEST", 500)) {
+  if (!lcm.good() || !socket || !socket->selfTest(lcm, 500)) {
     std::fprintf(stderr, "sim_bench: no UDP multicast (%s); `ip route add 224.0.0.0/4 dev lo`\n",
                  kBenchUdpmUrl);
     return Timing{};

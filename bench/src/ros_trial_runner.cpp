@@ -215,15 +215,15 @@ struct RosTrialRunner::Impl {
     // The hold, as in-process: from the end of the goal (its sim time: the goal starts at the
     // reset's t = 0), the last commands stay in force; the object must stay up throughout.
     const double done_s = res->duration;
+    const double end_s = done_s + config.hold_s;
     {
       std::lock_guard<std::mutex> lock(mutex);
       watch.counting_commands = false;
       watch.judging = true;
       watch.hold_start_s = done_s;
-      watch.hold_end_s = done_s + config.hold_s;
+      watch.hold_end_s = end_s;
       watch.end_t = -1.0;
     }
-    const double end_s = done_s + config.hold_s;
     // The slowest full stack seen runs at ~1x; 4x the hold in wall time is a stalled stack.
     if (!waitForWall([&] { return locked([&] { return watch.end_t >= 0.0; }); },
                  std::max(30.0, 4.0 * config.hold_s))) {

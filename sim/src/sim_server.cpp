@@ -243,7 +243,7 @@ struct SimServer::Impl {
         } catch (const std::exception& e) {
           throw std::runtime_error(lcmOpenError(options.lcm_url) + " (" + e.what() + ")");
         }
-        if (!command_socket->selfTest(*owned_lcm, "LCM_SELF_TEST", 500)) {
+        if (!command_socket->selfTest(*owned_lcm, 500)) {
           throw std::runtime_error(lcmOpenError(options.lcm_url) +
                                    " (multicast did not loop back: self test failed)");
         }

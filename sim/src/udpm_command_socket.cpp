@@ -92,7 +92,15 @@ UdpmCommandSocket::UdpmCommandSocket(const std::string& url) {
   if (flags < 0 || fcntl(fd_, F_SETFL, flags | O_NONBLOCK) < 0) fail("O_NONBLOCK");
 
   buffers_.assign(kBatch, std::vector<char>(kMaxDatagramBytes));
-  sizes_.assign(kBatch, 0);
+  iov_.resize(kBatch);
+  msgs_.resize(kBatch);
+  for (size_t i = 0; i < kBatch; ++i) {
+    iov_[i].iov_base = buffers_[i].data();
+    iov_[i].iov_len = buffers_[i].size();
+    std::memset(&msgs_[i], 0, sizeof msgs_[i]);
+    msgs_[i].msg_hdr.msg_iov = &iov_[i];
+    msgs_[i].msg_hdr.msg_iovlen = 1;
+  }
 }
 
 UdpmCommandSocket::~UdpmCommandSocket() {
@@ -104,27 +112,18 @@ void UdpmCommandSocket::subscribe(const std::string& channel, Handler handler) {
 }
 
 int UdpmCommandSocket::readBatch() {
-  mmsghdr msgs[kBatch];
-  iovec iov[kBatch];
-  for (size_t i = 0; i < kBatch; ++i) {
-    iov[i].iov_base = buffers_[i].data();
-    iov[i].iov_len = buffers_[i].size();
-    std::memset(&msgs[i], 0, sizeof msgs[i]);
-    msgs[i].msg_hdr.msg_iov = &iov[i];
-    msgs[i].msg_hdr.msg_iovlen = 1;
-  }
-  const int n = recvmmsg(fd_, msgs, kBatch, MSG_DONTWAIT, nullptr);
+  const int n = recvmmsg(fd_, msgs_.data(), kBatch, MSG_DONTWAIT, nullptr);
   if (n <= 0) return 0;
-  for (int i = 0; i < n; ++i) {
-    sizes_[i] = msgs[i].msg_len;
-    if (msgs[i].msg_hdr.msg_flags & MSG_TRUNC) sizes_[i] = 0;  // larger than any LCM datagram
+  for (int i = 0; i < n; ++i) {  // larger than any LCM datagram: read as unreadable
+    if (msgs_[i].msg_hdr.msg_flags & MSG_TRUNC) msgs_[i].msg_len = 0;
   }
   next_ = 0;
   count_ = static_cast<size_t>(n);
+  batch_utime_ = nowUtime();
   return n;
 }
 
-bool UdpmCommandSocket::dispatch(const char* data, size_t size, int64_t recv_utime) {
+bool UdpmCommandSocket::dispatch(const char* data, size_t size) {
   if (size < kShortHeaderBytes + 1) {
     ++malformed_;
     return false;
@@ -150,17 +149,17 @@ bool UdpmCommandSocket::dispatch(const char* data, size_t size, int64_t recv_uti
     lcm::ReceiveBuffer rbuf{};
     rbuf.data = const_cast<char*>(payload);
     rbuf.data_size = static_cast<uint32_t>(payload_size);
-    rbuf.recv_utime = recv_utime;
+    rbuf.recv_utime = batch_utime_;
     h.second(&rbuf, h.first);
     handled = true;
   }
-  if (!probe_channel_.empty() && channel_len == probe_channel_.size() &&
-      std::memcmp(channel, probe_channel_.data(), channel_len) == 0)
+  if (probing_ && channel_len == std::strlen(kSelfTestChannel) &&
+      std::memcmp(channel, kSelfTestChannel, channel_len) == 0)
     probe_seen_ = true;
   return handled;
 }
 
-int UdpmCommandSocket::handle(int timeout_ms, int max_messages) {
+int UdpmCommandSocket::handle(int timeout_ms, int max_datagrams) {
   if (fd_ < 0) return -1;
   if (next_ >= count_ && timeout_ms > 0) {
     pollfd p{fd_, POLLIN, 0};
@@ -169,20 +168,21 @@ int UdpmCommandSocket::handle(int timeout_ms, int max_messages) {
     if (r == 0) return 0;
   }
   int calls = 0;
-  const int64_t utime = nowUtime();
-  while (calls < max_messages) {
+  for (int read = 0; read < max_datagrams; ++read) {
     if (next_ >= count_ && readBatch() == 0) break;
     const size_t i = next_++;
-    if (dispatch(buffers_[i].data(), sizes_[i], utime)) ++calls;
+    if (dispatch(buffers_[i].data(), msgs_[i].msg_len)) ++calls;
   }
   return calls;
 }
 
-bool UdpmCommandSocket::selfTest(lcm::LCM& lcm, const std::string& probe_channel,
-                                 int timeout_ms) {
-  probe_channel_ = probe_channel;
+bool UdpmCommandSocket::selfTest(lcm::LCM& lcm, int timeout_ms) {
+  probing_ = true;
   probe_seen_ = false;
-  if (lcm.publish(probe_channel, "", 0) != 0) return false;
+  if (lcm.publish(kSelfTestChannel, "", 0) != 0) {
+    probing_ = false;
+    return false;
+  }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   while (!probe_seen_) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -190,7 +190,7 @@ bool UdpmCommandSocket::selfTest(lcm::LCM& lcm, const std::string& probe_channel
     if (left.count() <= 0) break;
     if (handle(static_cast<int>(left.count()), 1 << 20) < 0) break;
   }
-  probe_channel_.clear();
+  probing_ = false;
   return probe_seen_;
 }
 

@@ -53,7 +53,7 @@ TEST(UdpmCommandSocket, DeliversLcmMessagesOnItsChannelsOnlyInOrder) {
   lcm::LCM lcm(kUrl);  // publishes only: never subscribes
   ASSERT_TRUE(lcm.good());
   UdpmCommandSocket socket(kUrl);
-  ASSERT_TRUE(socket.selfTest(lcm, "LCM_SELF_TEST", 500)) << "no multicast on loopback?";
+  ASSERT_TRUE(socket.selfTest(lcm, 500)) << "no multicast on loopback?";
   std::vector<std::string> got;
   socket.subscribe("HAND_COMMAND", [&](const lcm::ReceiveBuffer* rb, const std::string& ch) {
     got.push_back(ch + ":" + std::string(static_cast<const char*>(rb->data), rb->data_size));
@@ -75,7 +75,7 @@ TEST(UdpmCommandSocket, UnreadableDatagramsAreCountedAndDropped) {
   lcm::LCM lcm(kUrl);
   ASSERT_TRUE(lcm.good());
   UdpmCommandSocket socket(kUrl);
-  ASSERT_TRUE(socket.selfTest(lcm, "LCM_SELF_TEST", 500));
+  ASSERT_TRUE(socket.selfTest(lcm, 500));
   int calls = 0;
   socket.subscribe("SIM_COMMAND", [&](const lcm::ReceiveBuffer*, const std::string&) { ++calls; });
   const std::string lc02("LC02\0\0\0\1", 8), lc03("LC03\0\0\0\1", 8);
@@ -87,6 +87,23 @@ TEST(UdpmCommandSocket, UnreadableDatagramsAreCountedAndDropped) {
   EXPECT_EQ(handleUntil(socket, 1), 1);
   EXPECT_EQ(calls, 1);
   EXPECT_EQ(socket.malformed(), 4);
+}
+
+TEST(UdpmCommandSocket, OneHandleReadsAtMostItsBoundOfDatagramsWhateverTheirChannel) {
+  lcm::LCM lcm(kUrl);
+  ASSERT_TRUE(lcm.good());
+  UdpmCommandSocket socket(kUrl);
+  ASSERT_TRUE(socket.selfTest(lcm, 500));
+  int calls = 0;
+  socket.subscribe("SIM_COMMAND", [&](const lcm::ReceiveBuffer*, const std::string&) { ++calls; });
+  for (int i = 0; i < 5; ++i) lcm.publish("WRIST_FT", "sensor", 6);  // the sim's own streams
+  lcm.publish("SIM_COMMAND", "go", 2);
+  // Wait until all six are queued, then: 3 read (none handled), 3 more (the last handled).
+  for (int i = 0; i < 100; ++i) usleep(1000);
+  EXPECT_EQ(socket.handle(0, 3), 0);
+  EXPECT_EQ(calls, 0);
+  EXPECT_EQ(socket.handle(0, 3), 1);
+  EXPECT_EQ(calls, 1);
 }
 
 TEST(UdpmCommandSocket, BadUrlsSayWhatIsWrong) {

@@ -21,6 +21,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/socket.h>
+
 #include <lcm/lcm-cpp.hpp>
 
 namespace robust_grasp_primitive {
@@ -44,30 +46,37 @@ class UdpmCommandSocket {
   void subscribe(const std::string& channel, Handler handler);
 
   /// Waits up to `timeout_ms` (0: not at all) for datagrams, then dispatches what is queued,
-  /// at most `max_messages` handler calls. Returns the number of handler calls, or -1 when the
-  /// wait was interrupted or the socket failed.
-  int handle(int timeout_ms, int max_messages);
+  /// reading at most `max_datagrams` (those on other channels included, so that a flood cannot
+  /// hold the caller). Returns the number of handler calls, or -1 when the wait was
+  /// interrupted or the socket failed.
+  int handle(int timeout_ms, int max_datagrams);
 
-  /// Sends one empty LCM message on `probe_channel` through `lcm` and waits up to
+  /// The channel of selfTest's probe, as LCM's own self test.
+  static constexpr const char* kSelfTestChannel = "LCM_SELF_TEST";
+
+  /// Sends one empty LCM message on kSelfTestChannel through `lcm` and waits up to
   /// `timeout_ms` for it to come back on this socket: false when multicast does not loop back
   /// here (no route, a firewall), which would leave the sim deaf to every command.
-  bool selfTest(lcm::LCM& lcm, const std::string& probe_channel, int timeout_ms);
+  bool selfTest(lcm::LCM& lcm, int timeout_ms);
 
   /// Datagrams dropped as unreadable (not LC02, truncated, no channel terminator, fragments).
   int64_t malformed() const { return malformed_; }
 
  private:
-  /// Reads what is queued into the batch buffers; returns the datagram count (0: none).
+  /// Reads what is queued into the batch buffers, stamped with the time read; returns the
+  /// datagram count (0: none).
   int readBatch();
-  bool dispatch(const char* data, size_t size, int64_t recv_utime);
+  bool dispatch(const char* data, size_t size);
 
   int fd_ = -1;
   std::vector<std::pair<std::string, Handler>> handlers_;
   std::vector<std::vector<char>> buffers_;
-  std::vector<size_t> sizes_;
+  std::vector<iovec> iov_;     ///< one per buffer, set up once
+  std::vector<mmsghdr> msgs_;  ///< recvmmsg's headers over iov_; it fills in the lengths
   size_t next_ = 0, count_ = 0;  ///< the batch: buffers_[next_ .. count_) not yet dispatched
+  int64_t batch_utime_ = 0;      ///< when the batch was read (the handlers' recv_utime)
   int64_t malformed_ = 0;
-  std::string probe_channel_;
+  bool probing_ = false;
   bool probe_seen_ = false;
 };
 
