@@ -47,13 +47,25 @@ int handleUntil(UdpmCommandSocket& s, int want) {
   return calls;
 }
 
+/// A publishing-only LCM instance and a socket that passed its self test, on kUrl.
+class UdpmCommandSocketTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(lcm.good());
+    ASSERT_TRUE(socket.selfTest(lcm, 500)) << "no multicast on loopback?";
+  }
+  /// Counts the datagrams on `channel`.
+  void count(const char* channel) {
+    socket.subscribe(channel, [this](const lcm::ReceiveBuffer*, const std::string&) { ++calls; });
+  }
+  lcm::LCM lcm{kUrl};  // publishes only: never subscribes
+  UdpmCommandSocket socket{kUrl};
+  int calls = 0;
+};
+
 }  // namespace
 
-TEST(UdpmCommandSocket, DeliversLcmMessagesOnItsChannelsOnlyInOrder) {
-  lcm::LCM lcm(kUrl);  // publishes only: never subscribes
-  ASSERT_TRUE(lcm.good());
-  UdpmCommandSocket socket(kUrl);
-  ASSERT_TRUE(socket.selfTest(lcm, 500)) << "no multicast on loopback?";
+TEST_F(UdpmCommandSocketTest, DeliversLcmMessagesOnItsChannelsOnlyInOrder) {
   std::vector<std::string> got;
   socket.subscribe("HAND_COMMAND", [&](const lcm::ReceiveBuffer* rb, const std::string& ch) {
     got.push_back(ch + ":" + std::string(static_cast<const char*>(rb->data), rb->data_size));
@@ -71,13 +83,8 @@ TEST(UdpmCommandSocket, DeliversLcmMessagesOnItsChannelsOnlyInOrder) {
   EXPECT_EQ(socket.handle(20, 1000), 0);
 }
 
-TEST(UdpmCommandSocket, UnreadableDatagramsAreCountedAndDropped) {
-  lcm::LCM lcm(kUrl);
-  ASSERT_TRUE(lcm.good());
-  UdpmCommandSocket socket(kUrl);
-  ASSERT_TRUE(socket.selfTest(lcm, 500));
-  int calls = 0;
-  socket.subscribe("SIM_COMMAND", [&](const lcm::ReceiveBuffer*, const std::string&) { ++calls; });
+TEST_F(UdpmCommandSocketTest, UnreadableDatagramsAreCountedAndDropped) {
+  count("SIM_COMMAND");
   const std::string lc02("LC02\0\0\0\1", 8), lc03("LC03\0\0\0\1", 8);
   sendRaw("junk");                             // too short
   sendRaw(std::string("XXXX\0\0\0\1SIM_COMMAND\0x", 21));  // bad magic
@@ -89,13 +96,8 @@ TEST(UdpmCommandSocket, UnreadableDatagramsAreCountedAndDropped) {
   EXPECT_EQ(socket.malformed(), 4);
 }
 
-TEST(UdpmCommandSocket, OneHandleReadsAtMostItsBoundOfDatagramsWhateverTheirChannel) {
-  lcm::LCM lcm(kUrl);
-  ASSERT_TRUE(lcm.good());
-  UdpmCommandSocket socket(kUrl);
-  ASSERT_TRUE(socket.selfTest(lcm, 500));
-  int calls = 0;
-  socket.subscribe("SIM_COMMAND", [&](const lcm::ReceiveBuffer*, const std::string&) { ++calls; });
+TEST_F(UdpmCommandSocketTest, OneHandleReadsAtMostItsBoundOfDatagramsWhateverTheirChannel) {
+  count("SIM_COMMAND");
   for (int i = 0; i < 5; ++i) lcm.publish("WRIST_FT", "sensor", 6);  // the sim's own streams
   lcm.publish("SIM_COMMAND", "go", 2);
   // Wait until all six are queued, then: 3 read (none handled), 3 more (the last handled).
