@@ -96,7 +96,8 @@ target_link_libraries(${PROJECT_NAME}_sim PUBLIC ${PROJECT_NAME}_core ${ODE_LDFL
 # lcm: generated types, channel names, checked encode/decode, core <-> LCM conversions.
 add_library(${PROJECT_NAME}_lcm
   src/lcm/codec.cpp
-  src/lcm/conversions.cpp)
+  src/lcm/conversions.cpp
+  src/lcm/udpm_receive_socket.cpp)
 add_dependencies(${PROJECT_NAME}_lcm ${PROJECT_NAME}_lcmgen)
 target_include_directories(${PROJECT_NAME}_lcm PUBLIC $<BUILD_INTERFACE:${RGP_LCM_GEN_DIR}>)
 target_include_directories(${PROJECT_NAME}_lcm SYSTEM PUBLIC ${LCM_INCLUDE_DIRS})
@@ -106,7 +107,6 @@ target_link_libraries(${PROJECT_NAME}_lcm PUBLIC ${PROJECT_NAME}_core ${LCM_LDFL
 add_library(${PROJECT_NAME}_sim_server
   sim/src/sim_options.cpp
   sim/src/sim_server.cpp
-  sim/src/udpm_command_socket.cpp
   sim/src/fault_publishing.cpp)
 target_link_libraries(${PROJECT_NAME}_sim_server PUBLIC ${PROJECT_NAME}_sim ${PROJECT_NAME}_lcm)
 
@@ -143,6 +143,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/conversions.cpp
   src/ros/goal_validation.cpp
   src/ros/stream_monitor.cpp
+  src/ros/inline_callback_queue.cpp
   src/ros/lcm_bridge.cpp)
 add_dependencies(${PROJECT_NAME}_ros ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_generate_messages_cpp)
 target_include_directories(${PROJECT_NAME}_ros PUBLIC
@@ -239,8 +240,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_sim_physics ${PROJECT_NAME}_sim ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_sim_server test/unit/test_sim_server.cpp)
   target_link_libraries(test_sim_server ${PROJECT_NAME}_sim_server ${GTEST_MAIN_LIBRARIES})
-  catkin_add_gtest(test_udpm_command_socket test/unit/test_udpm_command_socket.cpp)
-  target_link_libraries(test_udpm_command_socket ${PROJECT_NAME}_sim_server ${GTEST_MAIN_LIBRARIES})
+  catkin_add_gtest(test_udpm_receive_socket test/unit/test_udpm_receive_socket.cpp)
+  target_link_libraries(test_udpm_receive_socket ${PROJECT_NAME}_sim_server ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_naive_controller test/unit/test_naive_controller.cpp)
   target_link_libraries(test_naive_controller ${PROJECT_NAME}_core ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_trial test/unit/test_trial.cpp)
@@ -278,6 +279,12 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/bridge_malformed.test DEPENDENCIES lcm_bridge bridge_fault_test)
   add_rostest(test/ros/bridge_staleness.test DEPENDENCIES grasp_sim lcm_bridge bridge_fault_test)
   add_rostest(test/ros/bridge_lockstep.test DEPENDENCIES grasp_sim lcm_bridge bridge_fault_test)
+  # The callback queue of lcm_bridge and grasp_primitive_node (inline_callback_queue.h).
+  add_executable(inline_callback_queue_test test/ros/inline_callback_queue_test.cpp)
+  target_link_libraries(inline_callback_queue_test ${PROJECT_NAME}_ros ${GTEST_LIBRARIES})
+  target_include_directories(inline_callback_queue_test SYSTEM PRIVATE ${GTEST_INCLUDE_DIRS})
+  add_dependencies(tests inline_callback_queue_test)
+  add_rostest(test/ros/inline_callback_queue.test DEPENDENCIES inline_callback_queue_test)
 
   catkin_add_gtest(test_robust_controller test/unit/test_robust_controller.cpp)
   target_link_libraries(test_robust_controller ${PROJECT_NAME}_core ${GTEST_MAIN_LIBRARIES})

@@ -33,7 +33,7 @@
 #include "robust_grasp_primitive/sim/sim_params.h"
 #include "robust_grasp_primitive/sim/sim_server.h"
 #include "robust_grasp_primitive/sim/sim_world.h"
-#include "robust_grasp_primitive/sim/udpm_command_socket.h"
+#include "robust_grasp_primitive/lcm/udpm_receive_socket.h"
 
 namespace rgp = robust_grasp_primitive;
 namespace rgs = robust_grasp_primitive::sim;
@@ -246,13 +246,13 @@ Timing runWorldStepWithUdpmLcmReceive(rgs::SimWorld& world, int64_t steps) {
 }
 
 /// As grasp_sim --rate max runs today: an LCM instance that only publishes, and the commands
-/// read from grasp_sim's own UdpmCommandSocket on the same group and port, every
+/// read from grasp_sim's own UdpmReceiveSocket on the same group and port, every
 /// kFreeRunDrainSteps steps.
 Timing runWorldStepWithUdpm(rgs::SimWorld& world, int64_t steps) {
   lcm::LCM lcm(kBenchUdpmUrl);
-  std::unique_ptr<rgs::UdpmCommandSocket> socket;
+  std::unique_ptr<robust_grasp_primitive::lcm_io::UdpmReceiveSocket> socket;
   try {
-    socket = std::make_unique<rgs::UdpmCommandSocket>(kBenchUdpmUrl);
+    socket = std::make_unique<robust_grasp_primitive::lcm_io::UdpmReceiveSocket>(kBenchUdpmUrl);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sim_bench: %s\n", e.what());
   }

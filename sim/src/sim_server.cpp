@@ -22,7 +22,7 @@
 #include "robust_grasp_primitive/lcm/codec.h"
 #include "robust_grasp_primitive/lcm/conversions.h"
 #include "robust_grasp_primitive/lcm/subscribe.h"
-#include "robust_grasp_primitive/sim/udpm_command_socket.h"
+#include "robust_grasp_primitive/lcm/udpm_receive_socket.h"
 #include "robust_grasp_primitive/sim/fault_publishing.h"
 
 namespace robust_grasp_primitive {
@@ -180,8 +180,8 @@ struct SimServer::Impl {
   std::unique_ptr<lcm::LCM> owned_lcm;
   lcm::LCM* lcm = nullptr;
   std::vector<lcm::Subscription*> subscriptions;
-  /// An owned udpm:// instance only publishes; commands come in here (udpm_command_socket.h).
-  std::unique_ptr<UdpmCommandSocket> command_socket;
+  /// An owned udpm:// instance only publishes; commands come in here (lcm/udpm_receive_socket.h).
+  std::unique_ptr<lcm_io::UdpmReceiveSocket> command_socket;
   std::atomic<bool> stop_requested{false};
   ProgressCallback progress;
 
@@ -234,12 +234,12 @@ struct SimServer::Impl {
     } else {
       owned_lcm = std::make_unique<lcm::LCM>(options.lcm_url);
       if (!owned_lcm->good()) throw std::runtime_error(lcmOpenError(options.lcm_url));
-      if (UdpmCommandSocket::handles(options.lcm_url)) {
+      if (lcm_io::UdpmReceiveSocket::handles(options.lcm_url)) {
         // LCM's udpm receive side is never set up (nothing subscribes through owned_lcm): the
         // commands are read from a socket of our own, joined to the same group and port. Its
         // self test, like LCM's, makes a machine without a multicast route fail here, once.
         try {
-          command_socket = std::make_unique<UdpmCommandSocket>(options.lcm_url);
+          command_socket = std::make_unique<lcm_io::UdpmReceiveSocket>(options.lcm_url);
         } catch (const std::exception& e) {
           throw std::runtime_error(lcmOpenError(options.lcm_url) + " (" + e.what() + ")");
         }

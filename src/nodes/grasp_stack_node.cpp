@@ -8,18 +8,19 @@
 // live under this node's private namespace: ~lcm_bridge/... and ~grasp_primitive_node/...
 // (launch/demo.launch one_process:=true loads them there).
 //
-// Threads: the server's and the bridge's ROS callbacks run one at a time on the main thread
-// (the server's guarantee, as in grasp_primitive_node); the bridge's LCM receive thread as in
-// lcm_bridge.
+// Threads: see main(). The server's callbacks never run concurrently (its guarantee, as in
+// grasp_primitive_node), nor do the bridge's; the bridge's receive side as in lcm_bridge.
 //
 // Exit codes: 0 clean shutdown, 1 bad parameters (the message names the parameter) or LCM
 // could not be opened.
 #include <exception>
 #include <string>
+#include <thread>
 
 #include <ros/ros.h>
 
 #include "robust_grasp_primitive/ros/grasp_primitive_server.h"
+#include "robust_grasp_primitive/ros/inline_callback_queue.h"
 #include "robust_grasp_primitive/ros/lcm_bridge.h"
 
 namespace {
@@ -58,13 +59,32 @@ int main(int argc, char** argv) {
                     << bridge_options.describe() << "\nserver parameters in force:\n"
                     << rio::DescribeGraspServerConfig(server_config));
 
-    // One callback thread for both (this one, in ros::spin): a command the server publishes is
-    // queued for the bridge's subscriber and runs right after the server's callback, without
-    // waking another thread. The server keeps its guarantee (its callbacks never run
-    // concurrently); the bridge's ROS callbacks only publish on LCM and never wait.
-    rio::LcmBridge bridge(nh, bridge_options);
-    rio::GraspPrimitiveServer server(nh, server_config);
-    ros::spin();
+    // Each on a callback queue of its own (inline_callback_queue.h), so that each keeps its
+    // guarantee (its ROS callbacks run one at a time, in order) and neither waits for the
+    // other's. On udpm:// the bridge decodes the sim's packets in roscpp's network thread; a
+    // wrench it publishes reaches the server's subscription inside the process, whose callback
+    // then runs right there, and the command the server publishes reaches the bridge's
+    // subscription, whose callback puts it on LCM, still in that thread: no thread wake-up in
+    // the round trip but the sim's and this one's. The rest (timers, the bridge's service, the
+    // action server's status timer) runs in this thread (server) and in bridge_spinner.
+    bool inline_callbacks = true;
+    server_private.param("inline_callbacks", inline_callbacks, inline_callbacks);
+    rio::InlineCallbackQueue bridge_queue, server_queue;
+    ros::NodeHandle bridge_nh, server_nh;
+    bridge_nh.setCallbackQueue(&bridge_queue);
+    server_nh.setCallbackQueue(&server_queue);
+    rio::LcmBridge bridge(bridge_nh, bridge_options);
+    rio::GraspPrimitiveServer server(server_nh, server_config);
+    if (inline_callbacks) {
+      bridge_queue.enableInline();
+      server_queue.enableInline();
+    }
+    ROS_INFO("grasp_stack_node: inline_callbacks: %s", inline_callbacks ? "true" : "false");
+    std::thread bridge_spinner([&bridge_queue] { bridge_queue.spin(); });
+    server_queue.spin();
+    server_queue.stop();
+    bridge_queue.stop();
+    bridge_spinner.join();
     bridge.stop();
   } catch (const std::exception& e) {
     ROS_FATAL("grasp_stack_node: %s", e.what());

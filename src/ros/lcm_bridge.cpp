@@ -8,11 +8,18 @@
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
+#include <memory>
+#include <mutex>
 #include <thread>
 #include <vector>
 
+#include <poll.h>
+#include <sys/timerfd.h>
+#include <unistd.h>
+
 #include <boost/make_shared.hpp>
 #include <diagnostic_msgs/DiagnosticArray.h>
+#include <ros/poll_manager.h>
 #include <ros/ros.h>
 #include <std_msgs/Bool.h>
 #include <tf2_ros/transform_broadcaster.h>
@@ -22,6 +29,7 @@
 #include "robust_grasp_primitive/lcm/codec.h"
 #include "robust_grasp_primitive/lcm/conversions.h"
 #include "robust_grasp_primitive/lcm/subscribe.h"
+#include "robust_grasp_primitive/lcm/udpm_receive_socket.h"
 #include "robust_grasp_primitive/ros/conversions.h"
 #include "robust_grasp_primitive/ros/sim_time_order.h"
 #include "robust_grasp_primitive/ros/stream_monitor.h"
@@ -162,8 +170,19 @@ LcmBridgeOptions LoadLcmBridgeOptions(const ros::NodeHandle& private_nh) {
 struct LcmBridge::Impl {
   ros::NodeHandle nh;
   LcmBridgeOptions options;
-  std::unique_ptr<lcm::LCM> lcm;
+  std::unique_ptr<lcm::LCM> lcm;  // on udpm:// it only publishes
   std::vector<lcm::Subscription*> subscriptions;
+  /// udpm://: the sim's streams are read from this socket, in roscpp's network thread.
+  std::unique_ptr<lcm_io::UdpmReceiveSocket> receive_socket;
+  /// udpm://: wakes the network thread every kLcmPollMs for maintain() while no packet comes.
+  int maintain_timer_fd = -1;
+  /// What the network thread's callbacks check first: they may run once more after
+  /// unregistering (roscpp's PollSet), and then must not touch a stopped or destroyed Impl.
+  struct ReceiveGuard {
+    std::mutex mutex;
+    bool alive = true;
+  };
+  std::shared_ptr<ReceiveGuard> receive_guard;
 
   ros::Publisher wrench_pub, joint_pub, hand_status_pub, tactile_pub, sensors_ok_pub, clock_pub, diagnostics_pub;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster;
@@ -177,7 +196,7 @@ struct LcmBridge::Impl {
   std::atomic<int64_t> wrist_commands_forwarded{0}, wrist_commands_refused{0};
   std::atomic<int64_t> sim_commands_sent{0}, sim_commands_refused{0};
 
-  // ---- owned by the LCM thread ----
+  // ---- owned by the receive thread (udpm://: roscpp's network thread; else our own) ----
   std::vector<StreamMonitor> monitors;
   bool sensors_ok = false;
   bool sensors_ok_published = false;
@@ -214,10 +233,25 @@ struct LcmBridge::Impl {
                                      timeout(options.sim_state_rate_hz), false});
 
     lcm = std::make_unique<lcm::LCM>(options.lcm_url);
-    // udpm opens its receive side lazily and retries (slowly) on every handle() if that fails;
-    // force it now so that a missing multicast route is an error at start-up.
-    if (!lcm->good() || lcm->getFileno() < 0)
+    if (!lcm->good()) throw std::runtime_error(lcmOpenError(options.lcm_url));
+    if (lcm_io::UdpmReceiveSocket::handles(options.lcm_url)) {
+      // LCM's own udpm receive side is never set up (its thread would hand every datagram on
+      // through a pipe: one more thread wake-up per message in the lockstep round trip). The
+      // self test, like LCM's, makes a machine without a multicast route fail here, once.
+      try {
+        receive_socket = std::make_unique<lcm_io::UdpmReceiveSocket>(options.lcm_url);
+      } catch (const std::exception& e) {
+        throw std::runtime_error(lcmOpenError(options.lcm_url) + " (" + e.what() + ")");
+      }
+      if (!receive_socket->selfTest(*lcm, 500)) {
+        throw std::runtime_error(lcmOpenError(options.lcm_url) +
+                                 " (multicast did not loop back: self test failed)");
+      }
+    } else if (lcm->getFileno() < 0) {
+      // Other providers open their receive side lazily and retry (slowly) on every handle() if
+      // that fails; force it now so that a failure is an error at start-up.
       throw std::runtime_error(lcmOpenError(options.lcm_url));
+    }
     subscribe<&Impl::onWristFt>(lcm_io::kChannelWristFt);
     subscribe<&Impl::onHandState>(lcm_io::kChannelHandState);
     subscribe<&Impl::onTactile>(lcm_io::kChannelTactile);
@@ -242,11 +276,22 @@ struct LcmBridge::Impl {
     sim_control_srv = nh.advertiseService(kSimControlService, &Impl::onSimControl, this);
 
     publishSensorsOk();
-    thread = std::thread([this] { run(); });
+    if (receive_socket) {
+      try {
+        startReceivingInNetworkThread();
+      } catch (...) {
+        stop();  // no callback may outlive a half-built Impl
+        if (maintain_timer_fd >= 0) close(maintain_timer_fd);
+        throw;
+      }
+    } else {
+      thread = std::thread([this] { run(); });
+    }
   }
 
   ~Impl() {
     stop();
+    if (maintain_timer_fd >= 0) close(maintain_timer_fd);
     // Callbacks of the ROS side may still be queued: drop them before the members go.
     hand_command_sub.shutdown();
     wrist_command_sub.shutdown();
@@ -257,11 +302,60 @@ struct LcmBridge::Impl {
   void stop() {
     stop_requested.store(true);
     if (thread.joinable()) thread.join();
+    if (receive_guard) {
+      ros::PollSet& poll_set = ros::PollManager::instance()->getPollSet();
+      poll_set.delSocket(receive_socket->fd());
+      if (maintain_timer_fd >= 0) poll_set.delSocket(maintain_timer_fd);
+      std::lock_guard<std::mutex> lock(receive_guard->mutex);  // a running callback ends first
+      receive_guard->alive = false;
+      receive_guard.reset();
+    }
+  }
+
+  /// udpm://: the sim's datagrams are read, decoded and published by roscpp's network thread
+  /// when the socket is readable. Its publishing is then a write the same thread makes right
+  /// after, where a publish from another thread would first have to wake it (roscpp queues
+  /// every outgoing message for that thread): one thread wake-up fewer per message.
+  void startReceivingInNetworkThread() {
+    maintain_timer_fd = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
+    if (maintain_timer_fd < 0) throw std::runtime_error("lcm_bridge: timerfd_create failed");
+    itimerspec period{};
+    period.it_interval.tv_nsec = kLcmPollMs * 1000000L;
+    period.it_value = period.it_interval;
+    if (timerfd_settime(maintain_timer_fd, 0, &period, nullptr) < 0)
+      throw std::runtime_error("lcm_bridge: timerfd_settime failed");
+    // From here on stop() takes both out of the poll set again.
+    receive_guard = std::make_shared<ReceiveGuard>();
+    const std::shared_ptr<ReceiveGuard> guard = receive_guard;
+    ros::PollSet& poll_set = ros::PollManager::instance()->getPollSet();
+    const bool added_socket = poll_set.addSocket(receive_socket->fd(), [this, guard](int events) {
+      std::lock_guard<std::mutex> lock(guard->mutex);
+      if (!guard->alive) return;
+      if (events & POLLIN) receive_socket->handle(0, kMaxPacketsPerDrain);
+      maintain(steadySeconds());
+    });
+    const bool added_timer = poll_set.addSocket(maintain_timer_fd, [this, guard](int) {
+      std::lock_guard<std::mutex> lock(guard->mutex);
+      if (!guard->alive) return;
+      uint64_t expirations = 0;
+      if (read(maintain_timer_fd, &expirations, sizeof expirations) < 0) {
+        // EAGAIN: already read; nothing else can fail on a timerfd
+      }
+      maintain(steadySeconds());
+    });
+    if (!added_socket || !added_timer || !poll_set.addEvents(receive_socket->fd(), POLLIN) ||
+        !poll_set.addEvents(maintain_timer_fd, POLLIN))
+      throw std::runtime_error("lcm_bridge: could not add the LCM socket to roscpp's poll set");
   }
 
   // Not lcm->subscribe(channel, &Impl::method, this): see lcm/subscribe.h (g++ -fsanitize=vptr).
   template <lcm_io::RawHandler<Impl> Handler>
   void subscribe(const char* channel) {
+    if (receive_socket) {
+      receive_socket->subscribe(channel, [this](const lcm::ReceiveBuffer* rbuf,
+                                                const std::string& ch) { (this->*Handler)(rbuf, ch); });
+      return;
+    }
     lcm::Subscription* s = lcm_io::subscribeMethod<Impl, Handler>(*lcm, channel, this);
     if (!s) throw std::runtime_error(std::string("could not subscribe to LCM channel ") + channel);
     subscriptions.push_back(s);
@@ -466,6 +560,20 @@ struct LcmBridge::Impl {
     return s;
   }
 
+  /// udpm://: datagrams of our socket that were no LCM message at all (counted per stream are
+  /// the readable ones that did not decode).
+  diagnostic_msgs::DiagnosticStatus receiveStatus() const {
+    diagnostic_msgs::DiagnosticStatus s;
+    s.name = "lcm_bridge: LCM receive";
+    s.hardware_id = options.lcm_url;
+    const int64_t unreadable = receive_socket->malformed();
+    s.level = unreadable > 0 ? diagnostic_msgs::DiagnosticStatus::WARN
+                             : diagnostic_msgs::DiagnosticStatus::OK;
+    s.message = unreadable > 0 ? std::to_string(unreadable) + " unreadable datagrams dropped" : "OK";
+    s.values.push_back(keyValue("unreadable_datagrams", unreadable));
+    return s;
+  }
+
   diagnostic_msgs::DiagnosticStatus commandStatus() {
     diagnostic_msgs::DiagnosticStatus s;
     s.name = "lcm_bridge: commands";
@@ -491,6 +599,7 @@ struct LcmBridge::Impl {
     for (const StreamMonitor& m : monitors) a.status.push_back(streamStatus(m, now_s));
     a.status.push_back(simulatorStatus());
     a.status.push_back(commandStatus());
+    if (receive_socket) a.status.push_back(receiveStatus());
     diagnostics_pub.publish(a);
   }
 

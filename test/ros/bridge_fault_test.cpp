@@ -14,6 +14,11 @@
 #include <thread>
 #include <vector>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
@@ -310,6 +315,69 @@ TEST(BridgeMalformed, DropsAndCountsBadPacketsOnEveryChannelAndStaysAlive) {
     EXPECT_NE(s.values.count("last_decode_failure"), 0u) << c.channel;
     EXPECT_NE(s.values.at("last_decode_failure"), "") << c.channel;
   }
+}
+
+/// Sends `bytes` as one UDP datagram to the group and port of the udpm:// `url` (loopback,
+/// TTL 0), as something that is not LCM would.
+bool sendRawDatagram(const std::string& url, const std::vector<uint8_t>& bytes) {
+  std::string rest = url.substr(url.find("://") + 3);
+  rest = rest.substr(0, rest.find('?'));
+  const size_t colon = rest.find(':');
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(static_cast<uint16_t>(std::stoi(rest.substr(colon + 1))));
+  if (inet_pton(AF_INET, rest.substr(0, colon).c_str(), &to.sin_addr) != 1) return false;
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return false;
+  const unsigned char ttl = 0, loop = 1;
+  setsockopt(fd, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof ttl);
+  setsockopt(fd, IPPROTO_IP, IP_MULTICAST_LOOP, &loop, sizeof loop);
+  const ssize_t n = sendto(fd, bytes.data(), bytes.size(), 0,
+                           reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  close(fd);
+  return n == static_cast<ssize_t>(bytes.size());
+}
+
+// The bridge reads udpm:// from a socket of its own: datagrams that are no LCM message at all
+// are dropped and counted there (no stream can own them), and the bridge goes on.
+TEST(BridgeMalformed, DatagramsThatAreNoLcmMessageAreCountedAndDropped) {
+  BridgeObserver obs;
+  const std::string url = lcmUrl();
+  ASSERT_EQ(url.rfind("udpm://", 0), 0u) << "this case needs a udpm:// URL";
+  const std::string receive = "lcm_bridge: LCM receive";
+  ASSERT_TRUE(obs.waitFor([&] { return obs.status(receive).level >= 0; }, kStartupTimeoutS))
+      << "no '" << receive << "' status on /diagnostics";
+  const double before = obs.status(receive).number("unreadable_datagrams");
+  ASSERT_FALSE(std::isnan(before));
+  const std::vector<std::vector<uint8_t>> bad = {
+      {1, 2, 3},                                      // shorter than any header
+      {'L', 'C', '0', '3', 0, 0, 0, 1, 0, 0, 0, 9},  // a fragment
+      {'L', 'C', '0', '2', 0, 0, 0, 1, 'W', 'R'},     // no end to the channel name
+      std::vector<uint8_t>(200, 0xEE),                // garbage
+  };
+  for (const auto& b : bad) {
+    ASSERT_TRUE(sendRawDatagram(url, b));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  const bool counted = obs.waitFor(
+      [&] {
+        return obs.status(receive).number("unreadable_datagrams") ==
+               before + static_cast<double>(bad.size());
+      },
+      kEventTimeoutS);
+  EXPECT_TRUE(counted) << "unreadable_datagrams " << obs.status(receive).number("unreadable_datagrams")
+                       << " (was " << before << "), sent " << bad.size();
+  EXPECT_EQ(obs.status(receive).level, diagnostic_msgs::DiagnosticStatus::WARN);
+  // Still alive: a valid packet comes through.
+  lcm::LCM lcm(url);
+  const int64_t packets_before = obs.packets(lio::kChannelWristFt);
+  const std::vector<uint8_t> valid = bytesOf(validWrist(2000000));
+  const double deadline = now() + kEventTimeoutS;
+  while (obs.packets(lio::kChannelWristFt) == packets_before && now() < deadline && ros::ok()) {
+    lcm.publish(lio::kChannelWristFt, valid.data(), static_cast<unsigned int>(valid.size()));
+    obs.waitFor([&] { return obs.packets(lio::kChannelWristFt) > packets_before; }, 0.05);
+  }
+  EXPECT_GT(obs.packets(lio::kChannelWristFt), packets_before);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,11 +1,15 @@
 // LCM <-> ROS bridge for the simulator's (or a hardware driver's) sensor and command channels.
 //
-// Threading: the LCM receive loop runs in a thread of its own, started by the constructor and
-// joined by stop() / the destructor. It decodes, converts and publishes every sensor packet,
-// watches each stream's staleness and publishes /diagnostics and the sensors-ok flag; it
-// never takes a lock that a ROS callback holds. ROS callbacks (commands, the scene-control
-// service) run in the caller's spinner and only publish on LCM, which is thread-safe; the one
-// datum they share with the LCM thread, the latest sim time, is an atomic.
+// Threading: one receive thread decodes, converts and publishes every sensor packet, watches
+// each stream's staleness and publishes /diagnostics and the sensors-ok flag; it never takes a
+// lock that a ROS callback holds. On udpm:// (the default) that is roscpp's own network thread:
+// the constructor adds an UdpmReceiveSocket and a 1 ms timer to roscpp's poll set, and stop()
+// removes them (a message published there is written by that same thread, without waking it).
+// On other LCM providers it is a thread of our own running LCM's handle loop, started by the
+// constructor and joined by stop(). ROS callbacks (commands, the scene-control service) run
+// wherever the node handle's callback queue runs them (lcm_bridge: InlineCallbackQueue) and only
+// publish on LCM, which is thread-safe; the one datum they share with the receive thread, the
+// latest sim time, is an atomic.
 //
 // Names (relative to the node handle passed in, so remappable and namespaceable):
 //   publishes  wrist/wrench (geometry_msgs/WrenchStamped), hand/joint_states
@@ -90,16 +94,17 @@ LcmBridgeOptions LoadLcmBridgeOptions(const ros::NodeHandle& private_nh);
 
 class LcmBridge {
  public:
-  /// Opens LCM, advertises and subscribes on `nh`, and starts the receive thread. Throws
+  /// Opens LCM, advertises and subscribes on `nh`, and starts receiving. Throws
   /// std::invalid_argument for bad options and std::runtime_error when LCM cannot be opened
   /// (the message says how to add a multicast route).
   LcmBridge(const ros::NodeHandle& nh, const LcmBridgeOptions& options);
-  /// Stops and joins the receive thread.
+  /// Stops receiving (stop()).
   ~LcmBridge();
   LcmBridge(const LcmBridge&) = delete;
   LcmBridge& operator=(const LcmBridge&) = delete;
 
-  /// Stops and joins the receive thread; idempotent. ROS callbacks keep working until
+  /// Stops receiving: joins the receive thread, or takes the socket out of roscpp's poll set
+  /// once no callback of it runs any more; idempotent. ROS callbacks keep working until
   /// destruction but have no sim time to stamp with after that.
   void stop();
 

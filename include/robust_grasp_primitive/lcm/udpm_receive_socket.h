@@ -1,18 +1,21 @@
-// UdpmCommandSocket: grasp_sim's receive side on a udpm:// URL, without LCM's receive thread.
+// UdpmReceiveSocket: the receive side of a udpm:// URL, without LCM's receive thread. grasp_sim
+// reads its commands with it, and lcm_bridge the sim's streams.
 //
 // Why: an lcm::LCM instance that subscribes to anything on udpm runs a receive thread that
-// sleeps in select() on a socket joined to the multicast group. Every datagram the sim itself
-// publishes (1350 per simulated second) lands on that socket too and wakes that thread, and on
-// the development VM a wake-up costs more than the send: lcm_publish measured 4.3 us per message
-// with no subscription and 7-11 us with one (docs/sim_parameters.md, "What LCM costs"). This
-// socket is joined to the same group and port but nobody sleeps on it while the sim publishes:
-// the sim reads it itself, without blocking, when it looks for commands (and waits on it with
-// poll() only in lockstep and paced waits), several datagrams per recvmmsg().
+// sleeps in select() on a socket joined to the multicast group, and hands each datagram to the
+// thread calling handle() through a pipe: two thread wake-ups per message. In grasp_sim every
+// datagram the sim itself publishes (1350 per simulated second) lands on that socket too and
+// wakes that thread; on the development VM a wake-up costs more than the send (lcm_publish
+// measured 4.3 us per message with no subscription and 7-11 us with one, docs/sim_parameters.md,
+// "What LCM costs"). This socket is joined to the same group and port, and whoever owns it reads
+// it in its own thread: the sim without blocking when it looks for commands (with poll() only in
+// lockstep and paced waits), the bridge when its fd() is readable. Several datagrams per
+// recvmmsg().
 //
 // Only LCM's small-message datagram ("LC02": magic, sequence number, channel, NUL, payload) is
-// parsed; commands are far below LCM's fragmentation size. A fragmented ("LC03") or otherwise
-// unreadable datagram is counted and dropped; datagrams on channels without a handler (the
-// sim's own sensor streams, other peers' traffic) are skipped. Handlers get an
+// parsed: every message of this package is far below LCM's fragmentation size (64 kB). A
+// fragmented ("LC03") or otherwise unreadable datagram is counted and dropped; datagrams on
+// channels without a handler (one's own traffic, other peers') are skipped. Handlers get an
 // lcm::ReceiveBuffer as from LCM, in arrival order, in the calling thread.
 #pragma once
 
@@ -26,18 +29,18 @@
 #include <lcm/lcm-cpp.hpp>
 
 namespace robust_grasp_primitive {
-namespace sim {
+namespace lcm_io {
 
-class UdpmCommandSocket {
+class UdpmReceiveSocket {
  public:
   using Handler = std::function<void(const lcm::ReceiveBuffer* rbuf, const std::string& channel)>;
 
   /// Parses `url` (udpm://GROUP:PORT[?options]), binds to PORT and joins GROUP. Throws
   /// std::runtime_error with the reason when any of that fails.
-  explicit UdpmCommandSocket(const std::string& url);
-  ~UdpmCommandSocket();
-  UdpmCommandSocket(const UdpmCommandSocket&) = delete;
-  UdpmCommandSocket& operator=(const UdpmCommandSocket&) = delete;
+  explicit UdpmReceiveSocket(const std::string& url);
+  ~UdpmReceiveSocket();
+  UdpmReceiveSocket(const UdpmReceiveSocket&) = delete;
+  UdpmReceiveSocket& operator=(const UdpmReceiveSocket&) = delete;
 
   /// True for the URLs this class reads (udpm://..., or empty = LCM's default udpm URL).
   static bool handles(const std::string& url);
@@ -58,6 +61,9 @@ class UdpmCommandSocket {
   /// `timeout_ms` for it to come back on this socket: false when multicast does not loop back
   /// here (no route, a firewall), which would leave the sim deaf to every command.
   bool selfTest(lcm::LCM& lcm, int timeout_ms);
+
+  /// The non-blocking socket, for a caller's own poll()/epoll (then handle(0, ...)).
+  int fd() const { return fd_; }
 
   /// Datagrams dropped as unreadable (not LC02, truncated, no channel terminator, fragments).
   int64_t malformed() const { return malformed_; }
@@ -80,5 +86,5 @@ class UdpmCommandSocket {
   bool probe_seen_ = false;
 };
 
-}  // namespace sim
+}  // namespace lcm_io
 }  // namespace robust_grasp_primitive

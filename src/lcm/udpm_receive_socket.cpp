@@ -1,4 +1,4 @@
-#include "robust_grasp_primitive/sim/udpm_command_socket.h"
+#include "robust_grasp_primitive/lcm/udpm_receive_socket.h"
 
 #include <arpa/inet.h>
 #include <fcntl.h>
@@ -14,7 +14,7 @@
 #include <stdexcept>
 
 namespace robust_grasp_primitive {
-namespace sim {
+namespace lcm_io {
 namespace {
 
 constexpr uint32_t kShortMagic = 0x4c433032;  // "LC02": one datagram, one message
@@ -36,9 +36,9 @@ int64_t nowUtime() {
 
 }  // namespace
 
-bool UdpmCommandSocket::handles(const std::string& url) { return url.rfind("udpm://", 0) == 0; }
+bool UdpmReceiveSocket::handles(const std::string& url) { return url.rfind("udpm://", 0) == 0; }
 
-UdpmCommandSocket::UdpmCommandSocket(const std::string& url) {
+UdpmReceiveSocket::UdpmReceiveSocket(const std::string& url) {
   if (!handles(url)) throw std::runtime_error("not a udpm:// URL: '" + url + "'");
   // udpm://GROUP:PORT?opts; LCM's defaults for what is left out.
   std::string rest = url.substr(7);
@@ -103,15 +103,15 @@ UdpmCommandSocket::UdpmCommandSocket(const std::string& url) {
   }
 }
 
-UdpmCommandSocket::~UdpmCommandSocket() {
+UdpmReceiveSocket::~UdpmReceiveSocket() {
   if (fd_ >= 0) close(fd_);
 }
 
-void UdpmCommandSocket::subscribe(const std::string& channel, Handler handler) {
+void UdpmReceiveSocket::subscribe(const std::string& channel, Handler handler) {
   handlers_.emplace_back(channel, std::move(handler));
 }
 
-int UdpmCommandSocket::readBatch() {
+int UdpmReceiveSocket::readBatch() {
   const int n = recvmmsg(fd_, msgs_.data(), kBatch, MSG_DONTWAIT, nullptr);
   if (n <= 0) return 0;
   for (int i = 0; i < n; ++i) {  // larger than any LCM datagram: read as unreadable
@@ -123,7 +123,7 @@ int UdpmCommandSocket::readBatch() {
   return n;
 }
 
-bool UdpmCommandSocket::dispatch(const char* data, size_t size) {
+bool UdpmReceiveSocket::dispatch(const char* data, size_t size) {
   if (size < kShortHeaderBytes + 1) {
     ++malformed_;
     return false;
@@ -159,7 +159,7 @@ bool UdpmCommandSocket::dispatch(const char* data, size_t size) {
   return handled;
 }
 
-int UdpmCommandSocket::handle(int timeout_ms, int max_datagrams) {
+int UdpmReceiveSocket::handle(int timeout_ms, int max_datagrams) {
   if (fd_ < 0) return -1;
   if (next_ >= count_ && timeout_ms > 0) {
     pollfd p{fd_, POLLIN, 0};
@@ -176,7 +176,7 @@ int UdpmCommandSocket::handle(int timeout_ms, int max_datagrams) {
   return calls;
 }
 
-bool UdpmCommandSocket::selfTest(lcm::LCM& lcm, int timeout_ms) {
+bool UdpmReceiveSocket::selfTest(lcm::LCM& lcm, int timeout_ms) {
   probing_ = true;
   probe_seen_ = false;
   if (lcm.publish(kSelfTestChannel, "", 0) != 0) {
@@ -194,5 +194,5 @@ bool UdpmCommandSocket::selfTest(lcm::LCM& lcm, int timeout_ms) {
   return probe_seen_;
 }
 
-}  // namespace sim
+}  // namespace lcm_io
 }  // namespace robust_grasp_primitive

@@ -1,4 +1,4 @@
-// UdpmCommandSocket: grasp_sim's own receive side on udpm:// (no LCM receive thread).
+// UdpmReceiveSocket: grasp_sim's own receive side on udpm:// (no LCM receive thread).
 // Needs UDP multicast on loopback, as the rostests do; port 7723 is this test's own.
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -12,9 +12,9 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
-#include "robust_grasp_primitive/sim/udpm_command_socket.h"
+#include "robust_grasp_primitive/lcm/udpm_receive_socket.h"
 
-using robust_grasp_primitive::sim::UdpmCommandSocket;
+using robust_grasp_primitive::lcm_io::UdpmReceiveSocket;
 
 namespace {
 
@@ -38,7 +38,7 @@ void sendRaw(const std::string& bytes) {
 }
 
 /// Handles until `want` handler calls came or 2 s passed.
-int handleUntil(UdpmCommandSocket& s, int want) {
+int handleUntil(UdpmReceiveSocket& s, int want) {
   int calls = 0;
   for (int i = 0; i < 200 && calls < want; ++i) {
     const int r = s.handle(10, 1000);
@@ -48,7 +48,7 @@ int handleUntil(UdpmCommandSocket& s, int want) {
 }
 
 /// A publishing-only LCM instance and a socket that passed its self test, on kUrl.
-class UdpmCommandSocketTest : public ::testing::Test {
+class UdpmReceiveSocketTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_TRUE(lcm.good());
@@ -59,13 +59,13 @@ class UdpmCommandSocketTest : public ::testing::Test {
     socket.subscribe(channel, [this](const lcm::ReceiveBuffer*, const std::string&) { ++calls; });
   }
   lcm::LCM lcm{kUrl};  // publishes only: never subscribes
-  UdpmCommandSocket socket{kUrl};
+  UdpmReceiveSocket socket{kUrl};
   int calls = 0;
 };
 
 }  // namespace
 
-TEST_F(UdpmCommandSocketTest, DeliversLcmMessagesOnItsChannelsOnlyInOrder) {
+TEST_F(UdpmReceiveSocketTest, DeliversLcmMessagesOnItsChannelsOnlyInOrder) {
   std::vector<std::string> got;
   socket.subscribe("HAND_COMMAND", [&](const lcm::ReceiveBuffer* rb, const std::string& ch) {
     got.push_back(ch + ":" + std::string(static_cast<const char*>(rb->data), rb->data_size));
@@ -83,7 +83,7 @@ TEST_F(UdpmCommandSocketTest, DeliversLcmMessagesOnItsChannelsOnlyInOrder) {
   EXPECT_EQ(socket.handle(20, 1000), 0);
 }
 
-TEST_F(UdpmCommandSocketTest, UnreadableDatagramsAreCountedAndDropped) {
+TEST_F(UdpmReceiveSocketTest, UnreadableDatagramsAreCountedAndDropped) {
   count("SIM_COMMAND");
   const std::string lc02("LC02\0\0\0\1", 8), lc03("LC03\0\0\0\1", 8);
   sendRaw("junk");                             // too short
@@ -96,7 +96,7 @@ TEST_F(UdpmCommandSocketTest, UnreadableDatagramsAreCountedAndDropped) {
   EXPECT_EQ(socket.malformed(), 4);
 }
 
-TEST_F(UdpmCommandSocketTest, OneHandleReadsAtMostItsBoundOfDatagramsWhateverTheirChannel) {
+TEST_F(UdpmReceiveSocketTest, OneHandleReadsAtMostItsBoundOfDatagramsWhateverTheirChannel) {
   count("SIM_COMMAND");
   for (int i = 0; i < 5; ++i) lcm.publish("WRIST_FT", "sensor", 6);  // the sim's own streams
   lcm.publish("SIM_COMMAND", "go", 2);
@@ -108,13 +108,13 @@ TEST_F(UdpmCommandSocketTest, OneHandleReadsAtMostItsBoundOfDatagramsWhateverThe
   EXPECT_EQ(calls, 1);
 }
 
-TEST(UdpmCommandSocket, BadUrlsSayWhatIsWrong) {
-  EXPECT_FALSE(UdpmCommandSocket::handles("memq://"));
-  EXPECT_TRUE(UdpmCommandSocket::handles(kUrl));
+TEST(UdpmReceiveSocket, BadUrlsSayWhatIsWrong) {
+  EXPECT_FALSE(UdpmReceiveSocket::handles("memq://"));
+  EXPECT_TRUE(UdpmReceiveSocket::handles(kUrl));
   for (const char* url : {"udpm://239.255.76.67:notaport", "udpm://not.an.address:7723",
                           "udpm://239.255.76.67:70000", "memq://"}) {
     try {
-      UdpmCommandSocket s(url);
+      UdpmReceiveSocket s(url);
       ADD_FAILURE() << url << " accepted";
     } catch (const std::runtime_error& e) {
       EXPECT_FALSE(std::string(e.what()).empty()) << url;

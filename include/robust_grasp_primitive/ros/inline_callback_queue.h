@@ -1,0 +1,83 @@
+// InlineCallbackQueue: a roscpp callback queue that runs a subscription's message callback in
+// the thread that received the message, when it can do so without breaking "one callback at a
+// time, in arrival order" (docs/action_server.md, "Inline callbacks").
+//
+// With ros::CallbackQueue, every message crosses two threads: roscpp's network thread reads and
+// queues it, and the spinner thread wakes to run the callback. In lockstep the simulator waits
+// for each of these hand-offs, and on a small machine a thread wake-up costs more than the
+// callback itself. This queue skips the second wake-up when nothing else is running or waiting.
+//
+// Guarantees (the same as one thread spinning a ros::CallbackQueue):
+// - callbacks of this queue never run concurrently: one mutex is held while any of them runs;
+// - they run in the order they were added;
+// - timers, service calls and anything added while another callback runs or waits go to the
+//   deferred list, which the thread in spin()/callAvailable() runs;
+// - removeByID (a Subscriber or Timer going) waits for a callback running in another thread.
+//
+// A message callback can therefore run in roscpp's network thread, or in the thread publishing
+// it (intra-process), with that subscription's lock held: it must not subscribe to or publish on
+// its own topic, nor block on the spinner thread. Inline running starts with enableInline(), so
+// that a latched message delivered while the owner is still being constructed waits for spin().
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <mutex>
+#include <thread>
+
+#include <ros/callback_queue_interface.h>
+#include <ros/time.h>
+
+namespace robust_grasp_primitive {
+namespace ros_io {
+
+class InlineCallbackQueue : public ros::CallbackQueueInterface {
+ public:
+  InlineCallbackQueue() = default;
+  InlineCallbackQueue(const InlineCallbackQueue&) = delete;
+  InlineCallbackQueue& operator=(const InlineCallbackQueue&) = delete;
+  ~InlineCallbackQueue() override;
+
+  void addCallback(const ros::CallbackInterfacePtr& callback, uint64_t owner_id = 0) override;
+  void removeByID(uint64_t owner_id) override;
+
+  /// From now on, message callbacks may run in the thread that delivers them.
+  void enableInline() { inline_enabled_.store(true); }
+  /// Deferred callbacks only, as ros::CallbackQueue (for comparisons, and at shutdown).
+  void disableInline() { inline_enabled_.store(false); }
+
+  /// Runs the deferred callbacks queued now, waiting up to `timeout` for the first one.
+  void callAvailable(ros::WallDuration timeout);
+  /// callAvailable until ros::ok() is false or stop() is called.
+  void spin();
+  /// Makes spin() return; later callbacks are dropped.
+  void stop();
+  bool stopped() const { return stopped_.load(); }
+
+  /// How many callbacks ran inline / deferred (for the bench and the tests).
+  int64_t inlineCalls() const { return inline_calls_.load(); }
+  int64_t deferredCalls() const { return deferred_calls_.load(); }
+
+ private:
+  struct Item {
+    ros::CallbackInterfacePtr callback;
+    uint64_t owner_id;
+  };
+
+  /// Runs one callback with run_mutex_ held by the caller; true if it must be tried again.
+  bool runLocked(const ros::CallbackInterfacePtr& callback);
+
+  std::mutex run_mutex_;                  // held while any callback of this queue runs
+  std::atomic<std::thread::id> runner_{};  // the thread holding run_mutex_, if any
+  std::mutex items_mutex_;
+  std::condition_variable items_cv_;
+  std::deque<Item> items_;  // deferred, in arrival order
+  std::atomic<bool> inline_enabled_{false};
+  std::atomic<bool> stopped_{false};
+  std::atomic<int64_t> inline_calls_{0}, deferred_calls_{0};
+};
+
+}  // namespace ros_io
+}  // namespace robust_grasp_primitive

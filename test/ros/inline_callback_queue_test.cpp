@@ -1,0 +1,224 @@
+// InlineCallbackQueue (include/robust_grasp_primitive/ros/inline_callback_queue.h) with real
+// roscpp subscriptions, publishers and timers in one process (rostest: needs a master).
+//
+// What it must keep from one thread spinning a ros::CallbackQueue: callbacks one at a time, in
+// arrival order, none lost; a Subscriber going away waits for its running callback. What it
+// adds: a message delivered while nothing runs or waits is handled in the delivering thread,
+// before publish() returns (intra-process here; roscpp's network thread across processes).
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <boost/make_shared.hpp>
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <std_msgs/Int32.h>
+
+#include "robust_grasp_primitive/ros/inline_callback_queue.h"
+
+using robust_grasp_primitive::ros_io::InlineCallbackQueue;
+
+namespace {
+
+using std_msgs::Int32;
+
+/// Publishes on `topic` (latched off) once its subscriber in this process is connected.
+ros::Publisher connectedPublisher(ros::NodeHandle& nh, const std::string& topic) {
+  ros::Publisher pub = nh.advertise<Int32>(topic, 10000);
+  for (int i = 0; i < 500 && pub.getNumSubscribers() == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_GT(pub.getNumSubscribers(), 0u) << topic;
+  return pub;
+}
+
+/// As a shared pointer: roscpp hands it to a subscriber in this process in the publishing
+/// thread, before publish() returns (a message published by value is serialized and delivered
+/// later, by roscpp's network thread).
+Int32::ConstPtr value(int v) {
+  auto m = boost::make_shared<Int32>();
+  m->data = v;
+  return m;
+}
+
+/// Waits up to 5 s for `done`.
+template <class F>
+bool waitFor(F done) {
+  for (int i = 0; i < 500; ++i) {
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return done();
+}
+
+}  // namespace
+
+TEST(InlineCallbackQueue, AnIdleQueueRunsTheMessageInTheDeliveringThreadBeforePublishReturns) {
+  InlineCallbackQueue queue;
+  ros::NodeHandle nh;
+  nh.setCallbackQueue(&queue);
+  std::thread::id ran_in;
+  int got = -1;
+  ros::Subscriber sub = nh.subscribe<Int32>("inline_test/idle", 10, [&](const Int32::ConstPtr& m) {
+    ran_in = std::this_thread::get_id();
+    got = m->data;
+  });
+  ros::NodeHandle pub_nh;
+  ros::Publisher pub = connectedPublisher(pub_nh, "inline_test/idle");
+  queue.enableInline();
+  pub.publish(value(7));
+  EXPECT_EQ(got, 7);  // already: nobody spins this queue
+  EXPECT_EQ(ran_in, std::this_thread::get_id());
+  EXPECT_EQ(queue.inlineCalls(), 1);
+  EXPECT_EQ(queue.deferredCalls(), 0);
+}
+
+TEST(InlineCallbackQueue, WithoutEnableInlineEverythingWaitsForTheSpinningThread) {
+  InlineCallbackQueue queue;
+  ros::NodeHandle nh;
+  nh.setCallbackQueue(&queue);
+  std::atomic<int> got{-1};
+  std::thread::id ran_in;
+  ros::Subscriber sub = nh.subscribe<Int32>("inline_test/off", 10, [&](const Int32::ConstPtr& m) {
+    ran_in = std::this_thread::get_id();
+    got = m->data;
+  });
+  ros::NodeHandle pub_nh;
+  ros::Publisher pub = connectedPublisher(pub_nh, "inline_test/off");
+  pub.publish(value(3));
+  EXPECT_EQ(got.load(), -1);
+  std::thread spinner([&] { queue.callAvailable(ros::WallDuration(1.0)); });
+  const std::thread::id spinner_id = spinner.get_id();
+  spinner.join();
+  EXPECT_EQ(got.load(), 3);
+  EXPECT_EQ(ran_in, spinner_id);
+  EXPECT_EQ(queue.inlineCalls(), 0);
+  EXPECT_EQ(queue.deferredCalls(), 1);
+}
+
+TEST(InlineCallbackQueue, UnderLoadCallbacksNeverOverlapAndEachPublishersMessagesStayInOrder) {
+  InlineCallbackQueue queue;
+  ros::NodeHandle nh;
+  nh.setCallbackQueue(&queue);
+  constexpr int kPublishers = 3;
+  constexpr int kMessages = 2000;
+  std::atomic<int> inside{0}, overlaps{0};
+  std::vector<int> last(kPublishers, -1);
+  std::vector<int> count(kPublishers, 0);
+  int out_of_order = 0;
+  std::mutex record;  // only for reading the results from this thread; callbacks never wait
+  const auto enter = [&] {
+    if (inside.fetch_add(1) != 0) overlaps.fetch_add(1);
+  };
+  std::vector<ros::Subscriber> subs;
+  for (int p = 0; p < kPublishers; ++p) {
+    subs.push_back(nh.subscribe<Int32>(
+        "inline_test/load" + std::to_string(p), kMessages, [&, p](const Int32::ConstPtr& m) {
+          enter();
+          std::lock_guard<std::mutex> lock(record);
+          if (m->data != last[p] + 1) ++out_of_order;
+          last[p] = m->data;
+          ++count[p];
+          inside.fetch_sub(1);
+        }));
+  }
+  // A timer on the same queue: always deferred, and it holds the queue a little each time.
+  std::atomic<int> timer_calls{0};
+  ros::SteadyTimer timer = nh.createSteadyTimer(ros::WallDuration(0.001), [&](const ros::SteadyTimerEvent&) {
+    enter();
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    timer_calls.fetch_add(1);
+    inside.fetch_sub(1);
+  });
+  ros::NodeHandle pub_nh;
+  std::vector<ros::Publisher> pubs;
+  for (int p = 0; p < kPublishers; ++p)
+    pubs.push_back(connectedPublisher(pub_nh, "inline_test/load" + std::to_string(p)));
+  queue.enableInline();
+  std::thread spinner([&] {
+    while (!queue.stopped() && ros::ok()) queue.callAvailable(ros::WallDuration(0.01));
+  });
+  std::vector<std::thread> publishers;
+  for (int p = 0; p < kPublishers; ++p) {
+    publishers.emplace_back([&, p] {
+      for (int i = 0; i < kMessages; ++i) {
+        pubs[p].publish(value(i));
+        if (i % 100 == 0) std::this_thread::sleep_for(std::chrono::microseconds(500));
+      }
+    });
+  }
+  for (std::thread& t : publishers) t.join();
+  EXPECT_TRUE(waitFor([&] {
+    std::lock_guard<std::mutex> lock(record);
+    for (int c : count)
+      if (c < kMessages) return false;
+    return true;
+  }));
+  queue.stop();
+  spinner.join();
+  timer.stop();
+  std::lock_guard<std::mutex> lock(record);
+  for (int p = 0; p < kPublishers; ++p) EXPECT_EQ(count[p], kMessages) << "publisher " << p;
+  EXPECT_EQ(out_of_order, 0);
+  EXPECT_EQ(overlaps.load(), 0);
+  EXPECT_GT(timer_calls.load(), 0);
+  EXPECT_GT(queue.inlineCalls(), 0);
+  EXPECT_GT(queue.deferredCalls(), 0);  // the timer's, and messages that came while it ran
+}
+
+TEST(InlineCallbackQueue, AMessagePublishedFromInsideACallbackWaitsForItAndRunsAfterIt) {
+  InlineCallbackQueue queue;
+  ros::NodeHandle nh;
+  nh.setCallbackQueue(&queue);
+  std::vector<std::string> order;
+  ros::NodeHandle pub_nh;
+  ros::Publisher second_pub = pub_nh.advertise<Int32>("inline_test/second", 10);
+  ros::Subscriber first = nh.subscribe<Int32>("inline_test/first", 10, [&](const Int32::ConstPtr&) {
+    order.push_back("first begins");
+    second_pub.publish(value(2));  // same queue, same thread: must not run nested
+    order.push_back("first ends");
+  });
+  ros::Subscriber second = nh.subscribe<Int32>("inline_test/second", 10, [&](const Int32::ConstPtr&) {
+    order.push_back("second");
+  });
+  ros::Publisher first_pub = connectedPublisher(pub_nh, "inline_test/first");
+  ASSERT_TRUE(waitFor([&] { return second_pub.getNumSubscribers() > 0; }));
+  queue.enableInline();
+  first_pub.publish(value(1));
+  ASSERT_EQ(order.size(), 2u);
+  queue.callAvailable(ros::WallDuration(1.0));
+  ASSERT_EQ(order.size(), 3u);
+  EXPECT_EQ(order[0], "first begins");
+  EXPECT_EQ(order[1], "first ends");
+  EXPECT_EQ(order[2], "second");
+}
+
+TEST(InlineCallbackQueue, ATimerStoppedElsewhereWaitsForItsRunningCallback) {
+  InlineCallbackQueue queue;
+  ros::NodeHandle nh;
+  nh.setCallbackQueue(&queue);
+  queue.enableInline();
+  std::atomic<bool> started{false}, finished{false};
+  ros::SteadyTimer timer = nh.createSteadyTimer(
+      ros::WallDuration(0.01),
+      [&](const ros::SteadyTimerEvent&) {
+        started = true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        finished = true;
+      },
+      /*oneshot=*/true);
+  std::thread spinner([&] { queue.callAvailable(ros::WallDuration(2.0)); });
+  ASSERT_TRUE(waitFor([&] { return started.load(); }));
+  timer.stop();  // the owner may go next: its callback must be over
+  EXPECT_TRUE(finished.load()) << "stop() returned while the callback was still running";
+  spinner.join();
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "inline_callback_queue_test");
+  ros::NodeHandle keep_alive;
+  return RUN_ALL_TESTS();
+}
