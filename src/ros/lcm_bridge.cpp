@@ -306,9 +306,11 @@ struct LcmBridge::Impl {
       ros::PollSet& poll_set = ros::PollManager::instance()->getPollSet();
       poll_set.delSocket(receive_socket->fd());
       if (maintain_timer_fd >= 0) poll_set.delSocket(maintain_timer_fd);
-      std::lock_guard<std::mutex> lock(receive_guard->mutex);  // a running callback ends first
-      receive_guard->alive = false;
-      receive_guard.reset();
+      {
+        std::lock_guard<std::mutex> lock(receive_guard->mutex);  // a running callback ends first
+        receive_guard->alive = false;
+      }
+      receive_guard.reset();  // after the unlock: this may be the guard's last owner
     }
   }
 

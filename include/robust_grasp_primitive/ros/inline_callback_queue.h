@@ -15,9 +15,15 @@
 // - removeByID (a Subscriber or Timer going) waits for a callback running in another thread.
 //
 // A message callback can therefore run in roscpp's network thread, or in the thread publishing
-// it (intra-process), with that subscription's lock held: it must not subscribe to or publish on
-// its own topic, nor block on the spinner thread. Inline running starts with enableInline(), so
-// that a latched message delivered while the owner is still being constructed waits for spin().
+// it (intra-process), with roscpp's locks of that delivery held (the subscription's; inside one
+// process also TopicManager's): it must not subscribe to or publish on its own topic, nor block
+// on the spinner thread. Inline running never waits for run_mutex_ (try_lock: a busy queue
+// defers), so a lock taken by our callbacks and held while they publish (actionlib's, say) cannot
+// deadlock against the delivery's, provided every use of it runs inside this queue's callbacks,
+// as the action server's does. (ThreadSanitizer reports that pair as a lock-order inversion: it
+// does not see that the try_lock rules the overlap out.) Inline running starts with
+// enableInline(), so that a latched message delivered while the owner is still being
+// constructed, or actionlib's start-up publishing, happens before any callback runs inline.
 #pragma once
 
 #include <atomic>
