@@ -239,13 +239,9 @@ struct SimServer::Impl {
         // commands are read from a socket of our own, joined to the same group and port. Its
         // self test, like LCM's, makes a machine without a multicast route fail here, once.
         try {
-          command_socket = std::make_unique<lcm_io::UdpmReceiveSocket>(options.lcm_url);
+          command_socket = lcm_io::UdpmReceiveSocket::openSelfTested(options.lcm_url, *owned_lcm);
         } catch (const std::exception& e) {
           throw std::runtime_error(lcmOpenError(options.lcm_url) + " (" + e.what() + ")");
-        }
-        if (!command_socket->selfTest(*owned_lcm, 500)) {
-          throw std::runtime_error(lcmOpenError(options.lcm_url) +
-                                   " (multicast did not loop back: self test failed)");
         }
       } else if (owned_lcm->getFileno() < 0) {
         // Other providers set up their receive side lazily too; fail here, once, instead of

@@ -176,6 +176,14 @@ int UdpmReceiveSocket::handle(int timeout_ms, int max_datagrams) {
   return calls;
 }
 
+std::unique_ptr<UdpmReceiveSocket> UdpmReceiveSocket::openSelfTested(const std::string& url,
+                                                                     lcm::LCM& lcm) {
+  auto socket = std::make_unique<UdpmReceiveSocket>(url);
+  if (!socket->selfTest(lcm, 500))
+    throw std::runtime_error("multicast did not loop back: self test failed");
+  return socket;
+}
+
 bool UdpmReceiveSocket::selfTest(lcm::LCM& lcm, int timeout_ms) {
   probing_ = true;
   probe_seen_ = false;

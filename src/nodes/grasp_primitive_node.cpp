@@ -2,7 +2,6 @@
 // docs/action_server.md). main() only: parameters, construction, spin on one thread.
 //
 // Exit codes: 0 clean shutdown, 1 bad parameters (the message names the parameter).
-#include <cstdio>
 #include <exception>
 
 #include <ros/ros.h>
@@ -22,19 +21,11 @@ int main(int argc, char** argv) {
     // One callback at a time, in order: sensor, action and timer callbacks never run
     // concurrently. With ~inline_callbacks (default) a message callback runs in the thread that
     // received it when nothing else runs or waits (inline_callback_queue.h); the rest here.
-    bool inline_callbacks = true;
-    private_nh.param("inline_callbacks", inline_callbacks, inline_callbacks);
     rio::InlineCallbackQueue queue;
     nh.setCallbackQueue(&queue);
     rio::GraspPrimitiveServer server(nh, config);
-    if (inline_callbacks) queue.enableInline();
-    ROS_INFO("grasp_primitive_node: inline_callbacks: %s", inline_callbacks ? "true" : "false");
-    queue.spin();
-    queue.stop();
-    // After ros::shutdown, rosconsole prints nothing more: stdout.
-    std::printf("%s: callbacks run inline %lld, deferred %lld\n", "grasp_primitive_node",
-             static_cast<long long>(queue.inlineCalls()),
-             static_cast<long long>(queue.deferredCalls()));
+    queue.startInline(private_nh, "grasp_primitive_node");
+    queue.spinThenReport("grasp_primitive_node");
   } catch (const std::exception& e) {
     ROS_FATAL("grasp_primitive_node: %s", e.what());
     return 1;

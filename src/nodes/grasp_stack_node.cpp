@@ -67,22 +67,16 @@ int main(int argc, char** argv) {
     // subscription, whose callback puts it on LCM, still in that thread: no thread wake-up in
     // the round trip but the sim's and this one's. The rest (timers, the bridge's service, the
     // action server's status timer) runs in this thread (server) and in bridge_spinner.
-    bool inline_callbacks = true;
-    server_private.param("inline_callbacks", inline_callbacks, inline_callbacks);
     rio::InlineCallbackQueue bridge_queue, server_queue;
     ros::NodeHandle bridge_nh, server_nh;
     bridge_nh.setCallbackQueue(&bridge_queue);
     server_nh.setCallbackQueue(&server_queue);
     rio::LcmBridge bridge(bridge_nh, bridge_options);
     rio::GraspPrimitiveServer server(server_nh, server_config);
-    if (inline_callbacks) {
-      bridge_queue.enableInline();
-      server_queue.enableInline();
-    }
-    ROS_INFO("grasp_stack_node: inline_callbacks: %s", inline_callbacks ? "true" : "false");
+    // ~grasp_primitive_node/inline_callbacks switches both.
+    if (server_queue.startInline(server_private, "grasp_stack_node")) bridge_queue.enableInline();
     std::thread bridge_spinner([&bridge_queue] { bridge_queue.spin(); });
-    server_queue.spin();
-    server_queue.stop();
+    server_queue.spinThenReport("grasp_stack_node (server)");
     bridge_queue.stop();
     bridge_spinner.join();
     bridge.stop();

@@ -3,7 +3,6 @@
 // bridge's destructor joins its LCM thread.
 //
 // Exit codes: 0 clean shutdown, 1 bad parameters or LCM could not be opened.
-#include <cstdio>
 #include <exception>
 
 #include <ros/ros.h>
@@ -26,19 +25,11 @@ int main(int argc, char** argv) {
     ROS_INFO_STREAM("lcm_bridge: options in force:\n" << options.describe());
     // With ~inline_callbacks (default) a command is forwarded to LCM in the thread that
     // received it (inline_callback_queue.h); services and the rest run here, one at a time.
-    bool inline_callbacks = true;
-    private_nh.param("inline_callbacks", inline_callbacks, inline_callbacks);
     rio::InlineCallbackQueue queue;
     nh.setCallbackQueue(&queue);
     rio::LcmBridge bridge(nh, options);
-    if (inline_callbacks) queue.enableInline();
-    ROS_INFO("lcm_bridge: inline_callbacks: %s", inline_callbacks ? "true" : "false");
-    queue.spin();
-    queue.stop();
-    // After ros::shutdown, rosconsole prints nothing more: stdout.
-    std::printf("%s: callbacks run inline %lld, deferred %lld\n", "lcm_bridge",
-             static_cast<long long>(queue.inlineCalls()),
-             static_cast<long long>(queue.deferredCalls()));
+    queue.startInline(private_nh, "lcm_bridge");
+    queue.spinThenReport("lcm_bridge");
     bridge.stop();
   } catch (const std::exception& e) {
     ROS_FATAL("lcm_bridge: %s", e.what());

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <exception>
 
 #include <ros/console.h>
@@ -111,6 +112,21 @@ void InlineCallbackQueue::callAvailable(ros::WallDuration timeout) {
     }
     deferred_calls_.fetch_add(1);
   }
+}
+
+bool InlineCallbackQueue::startInline(const ros::NodeHandle& private_nh, const char* who) {
+  bool on = true;
+  private_nh.param("inline_callbacks", on, on);
+  if (on) enableInline();
+  ROS_INFO("%s: inline_callbacks: %s", who, on ? "true" : "false");
+  return on;
+}
+
+void InlineCallbackQueue::spinThenReport(const char* who) {
+  spin();
+  stop();
+  std::printf("%s: callbacks run inline %lld, deferred %lld\n", who,
+              static_cast<long long>(inlineCalls()), static_cast<long long>(deferredCalls()));
 }
 
 void InlineCallbackQueue::spin() {

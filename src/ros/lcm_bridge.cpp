@@ -239,13 +239,9 @@ struct LcmBridge::Impl {
       // through a pipe: one more thread wake-up per message in the lockstep round trip). The
       // self test, like LCM's, makes a machine without a multicast route fail here, once.
       try {
-        receive_socket = std::make_unique<lcm_io::UdpmReceiveSocket>(options.lcm_url);
+        receive_socket = lcm_io::UdpmReceiveSocket::openSelfTested(options.lcm_url, *lcm);
       } catch (const std::exception& e) {
         throw std::runtime_error(lcmOpenError(options.lcm_url) + " (" + e.what() + ")");
-      }
-      if (!receive_socket->selfTest(*lcm, 500)) {
-        throw std::runtime_error(lcmOpenError(options.lcm_url) +
-                                 " (multicast did not loop back: self test failed)");
       }
     } else if (lcm->getFileno() < 0) {
       // Other providers open their receive side lazily and retry (slowly) on every handle() if

@@ -53,39 +53,39 @@ bool waitFor(F done) {
   return done();
 }
 
+/// A queue under test, a node handle whose callbacks go to it, and one for the publishers.
+class InlineQueue : public ::testing::Test {
+ protected:
+  InlineQueue() { nh.setCallbackQueue(&queue); }
+  /// Subscribes on `topic`; the callback records the value and the thread it ran in.
+  ros::Subscriber recordOn(const std::string& topic) {
+    return nh.subscribe<Int32>(topic, 10, [this](const Int32::ConstPtr& m) {
+      ran_in = std::this_thread::get_id();
+      got = m->data;
+    });
+  }
+  InlineCallbackQueue queue;  // declared first: outlives the handles' subscriptions
+  ros::NodeHandle nh;
+  ros::NodeHandle pub_nh;
+  std::atomic<int> got{-1};
+  std::thread::id ran_in;
+};
+
 }  // namespace
 
-TEST(InlineCallbackQueue, AnIdleQueueRunsTheMessageInTheDeliveringThreadBeforePublishReturns) {
-  InlineCallbackQueue queue;
-  ros::NodeHandle nh;
-  nh.setCallbackQueue(&queue);
-  std::thread::id ran_in;
-  int got = -1;
-  ros::Subscriber sub = nh.subscribe<Int32>("inline_test/idle", 10, [&](const Int32::ConstPtr& m) {
-    ran_in = std::this_thread::get_id();
-    got = m->data;
-  });
-  ros::NodeHandle pub_nh;
+TEST_F(InlineQueue, AnIdleQueueRunsTheMessageInTheDeliveringThreadBeforePublishReturns) {
+  ros::Subscriber sub = recordOn("inline_test/idle");
   ros::Publisher pub = connectedPublisher(pub_nh, "inline_test/idle");
   queue.enableInline();
   pub.publish(value(7));
-  EXPECT_EQ(got, 7);  // already: nobody spins this queue
+  EXPECT_EQ(got.load(), 7);  // already: nobody spins this queue
   EXPECT_EQ(ran_in, std::this_thread::get_id());
   EXPECT_EQ(queue.inlineCalls(), 1);
   EXPECT_EQ(queue.deferredCalls(), 0);
 }
 
-TEST(InlineCallbackQueue, WithoutEnableInlineEverythingWaitsForTheSpinningThread) {
-  InlineCallbackQueue queue;
-  ros::NodeHandle nh;
-  nh.setCallbackQueue(&queue);
-  std::atomic<int> got{-1};
-  std::thread::id ran_in;
-  ros::Subscriber sub = nh.subscribe<Int32>("inline_test/off", 10, [&](const Int32::ConstPtr& m) {
-    ran_in = std::this_thread::get_id();
-    got = m->data;
-  });
-  ros::NodeHandle pub_nh;
+TEST_F(InlineQueue, WithoutEnableInlineEverythingWaitsForTheSpinningThread) {
+  ros::Subscriber sub = recordOn("inline_test/off");
   ros::Publisher pub = connectedPublisher(pub_nh, "inline_test/off");
   pub.publish(value(3));
   EXPECT_EQ(got.load(), -1);
@@ -98,10 +98,7 @@ TEST(InlineCallbackQueue, WithoutEnableInlineEverythingWaitsForTheSpinningThread
   EXPECT_EQ(queue.deferredCalls(), 1);
 }
 
-TEST(InlineCallbackQueue, UnderLoadCallbacksNeverOverlapAndEachPublishersMessagesStayInOrder) {
-  InlineCallbackQueue queue;
-  ros::NodeHandle nh;
-  nh.setCallbackQueue(&queue);
+TEST_F(InlineQueue, UnderLoadCallbacksNeverOverlapAndEachPublishersMessagesStayInOrder) {
   constexpr int kPublishers = 3;
   constexpr int kMessages = 2000;
   std::atomic<int> inside{0}, overlaps{0};
@@ -132,7 +129,6 @@ TEST(InlineCallbackQueue, UnderLoadCallbacksNeverOverlapAndEachPublishersMessage
     timer_calls.fetch_add(1);
     inside.fetch_sub(1);
   });
-  ros::NodeHandle pub_nh;
   std::vector<ros::Publisher> pubs;
   for (int p = 0; p < kPublishers; ++p)
     pubs.push_back(connectedPublisher(pub_nh, "inline_test/load" + std::to_string(p)));
@@ -168,12 +164,8 @@ TEST(InlineCallbackQueue, UnderLoadCallbacksNeverOverlapAndEachPublishersMessage
   EXPECT_GT(queue.deferredCalls(), 0);  // the timer's, and messages that came while it ran
 }
 
-TEST(InlineCallbackQueue, AMessagePublishedFromInsideACallbackWaitsForItAndRunsAfterIt) {
-  InlineCallbackQueue queue;
-  ros::NodeHandle nh;
-  nh.setCallbackQueue(&queue);
+TEST_F(InlineQueue, AMessagePublishedFromInsideACallbackWaitsForItAndRunsAfterIt) {
   std::vector<std::string> order;
-  ros::NodeHandle pub_nh;
   ros::Publisher second_pub = pub_nh.advertise<Int32>("inline_test/second", 10);
   ros::Subscriber first = nh.subscribe<Int32>("inline_test/first", 10, [&](const Int32::ConstPtr&) {
     order.push_back("first begins");
@@ -195,10 +187,7 @@ TEST(InlineCallbackQueue, AMessagePublishedFromInsideACallbackWaitsForItAndRunsA
   EXPECT_EQ(order[2], "second");
 }
 
-TEST(InlineCallbackQueue, ATimerStoppedElsewhereWaitsForItsRunningCallback) {
-  InlineCallbackQueue queue;
-  ros::NodeHandle nh;
-  nh.setCallbackQueue(&queue);
+TEST_F(InlineQueue, ATimerStoppedElsewhereWaitsForItsRunningCallback) {
   queue.enableInline();
   std::atomic<bool> started{false}, finished{false};
   ros::SteadyTimer timer = nh.createSteadyTimer(

@@ -21,6 +21,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,11 @@ class UdpmReceiveSocket {
 
   /// The channel of selfTest's probe, as LCM's own self test.
   static constexpr const char* kSelfTestChannel = "LCM_SELF_TEST";
+
+  /// The socket for `url`, self-tested through `lcm` (selfTest, 500 ms). Throws
+  /// std::runtime_error with the reason (the socket's, or "multicast did not loop back: self
+  /// test failed"); callers add what to do about it.
+  static std::unique_ptr<UdpmReceiveSocket> openSelfTested(const std::string& url, lcm::LCM& lcm);
 
   /// Sends one empty LCM message on kSelfTestChannel through `lcm` and waits up to
   /// `timeout_ms` for it to come back on this socket: false when multicast does not loop back

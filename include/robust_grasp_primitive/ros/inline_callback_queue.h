@@ -34,6 +34,7 @@
 #include <thread>
 
 #include <ros/callback_queue_interface.h>
+#include <ros/node_handle.h>
 #include <ros/time.h>
 
 namespace robust_grasp_primitive {
@@ -56,6 +57,13 @@ class InlineCallbackQueue : public ros::CallbackQueueInterface {
 
   /// Runs the deferred callbacks queued now, waiting up to `timeout` for the first one.
   void callAvailable(ros::WallDuration timeout);
+  /// A node's start: reads ~inline_callbacks (default true) from `private_nh`, enables inline
+  /// running if set, logs it as `who`; returns the setting.
+  bool startInline(const ros::NodeHandle& private_nh, const char* who);
+  /// A node's main loop: spin(), stop(), then one line of the counters on stdout (rosconsole
+  /// prints nothing more after ros::shutdown).
+  void spinThenReport(const char* who);
+
   /// callAvailable until ros::ok() is false or stop() is called.
   void spin();
   /// Makes spin() return; later callbacks are dropped.
