@@ -10,6 +10,9 @@ namespace robust_grasp_primitive {
 
 namespace {
 
+/// The naive grasp is always the cylindrical preshape: F1 and F2 straight against F3.
+constexpr double kCylindricalSpreadRad = 0.0;
+
 constexpr double kRadToDeg = 180.0 / M_PI;
 
 std::string fmt(double v) {
@@ -135,7 +138,11 @@ std::string NaiveController::start(const GraspGoal& goal, double time_s) {
   goal_.start_pose.orientation.normalize();
   start_s_ = time_s;
   timeout_s_ = goal.timeout_s > 0.0 ? goal.timeout_s : config_.default_timeout_s;
-  torque_limit_nm_ = geometry_.proximalTorqueForFingertipForce(goal.max_finger_force_n);
+  // Per finger, so that no contact force exceeds the goal's (FingerForceShare: at spread 0
+  // F1 and F2 get half of it, since F3 carries their sum).
+  for (int f = 0; f < kNumFingers; ++f)
+    torque_limit_nm_[f] = geometry_.proximalTorqueForFingertipForce(
+        goal.max_finger_force_n * FingerForceShare(f, kCylindricalSpreadRad));
   preshape_rad_ = geometry_.proximalForFingertipGap(goal.pregrasp_aperture_m);
   // Give the sensors a full timeout from now: samples that came before are still the latest.
   last_hand_s_ = last_wrist_s_ = time_s;
@@ -153,11 +160,11 @@ HandCommand NaiveController::fingerCommand(double target_rad, double speed_rad_s
     c.finger_position_rad[f] = target_rad;
     c.finger_velocity_rad_s[f] = speed_rad_s;
     // Always explicit: 0 would mean the hardware maximum, above the goal's force.
-    c.finger_torque_limit_nm[f] = torque_limit_nm_;
+    c.finger_torque_limit_nm[f] = torque_limit_nm_[f];
   }
   // Cylindrical preshape: F1 and F2 driven to spread 0, straight against the thumb.
   c.spread_mode = HandCommand::SpreadMode::kPosition;
-  c.spread_position_rad = 0.0;
+  c.spread_position_rad = kCylindricalSpreadRad;
   return c;
 }
 
@@ -165,7 +172,7 @@ HandCommand NaiveController::holdFingers() const {
   HandCommand c;
   for (int f = 0; f < kNumFingers; ++f) {
     c.finger_mode[f] = HandCommand::FingerMode::kHold;
-    c.finger_torque_limit_nm[f] = torque_limit_nm_;
+    c.finger_torque_limit_nm[f] = torque_limit_nm_[f];
   }
   c.spread_mode = HandCommand::SpreadMode::kHold;
   return c;

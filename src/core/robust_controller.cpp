@@ -249,7 +249,7 @@ std::string RobustController::start(const GraspGoal& goal, double time_s) {
   torque_cmd_.fill(0.0);
   fingers_ = {};
   hand_cmd_ = HandCommand{};
-  hand_cmd_.finger_torque_limit_nm.fill(goalTorqueCap());
+  for (int f = 0; f < kNumFingers; ++f) hand_cmd_.finger_torque_limit_nm[f] = goalTorqueCap(f);
   last_wrist_s_ = last_hand_s_ = last_tactile_s_ = time_s;
   have_wrist_ = have_hand_ = have_tactile_ = false;
   wrist_repeats_ = hand_repeats_ = tactile_repeats_ = 0;
@@ -291,8 +291,8 @@ void RobustController::finish(Outcome o, const std::string& message, double t) {
 }
 
 void RobustController::commandHold() {
-  const double cap = goalTorqueCap();
   for (int f = 0; f < kNumFingers; ++f) {
+    const double cap = goalTorqueCap(f);
     hand_cmd_.finger_mode[f] = HandCommand::FingerMode::kHold;
     double& limit = hand_cmd_.finger_torque_limit_nm[f];
     limit = limit > 0.0 ? std::min(limit, cap) : cap;  // 0 would mean the hardware maximum
@@ -318,9 +318,13 @@ void RobustController::commandFingers(double position_rad, double torque_nm, dou
   hand_cmd_dirty_ = true;
 }
 
-double RobustController::goalTorqueCap() const {
+double RobustController::fingerForceLimit(int f) const {
+  return goal_.max_finger_force_n * FingerForceShare(f, hand_.spread_rad);
+}
+
+double RobustController::goalTorqueCap(int f) const {
   return std::min(cfg_.hand_max_torque_nm,
-                  cfg_.geometry.proximalTorqueForFingertipForce(goal_.max_finger_force_n));
+                  cfg_.geometry.proximalTorqueForFingertipForce(fingerForceLimit(f)));
 }
 
 double RobustController::contactLeverForCap(int f) const {
@@ -330,8 +334,8 @@ double RobustController::contactLeverForCap(int f) const {
 }
 
 double RobustController::forceCapTorque(int f) const {
-  return std::min(cfg_.hand_max_torque_nm, goal_.max_finger_force_n * contactLeverForCap(f) *
-                                               cfg_.geometry.distal_drive_ratio);
+  return std::min(cfg_.hand_max_torque_nm,
+                  fingerForceLimit(f) * contactLeverForCap(f) * cfg_.geometry.distal_drive_ratio);
 }
 
 double RobustController::liftFingerTarget(int f) const {
@@ -1197,9 +1201,8 @@ void RobustController::tickForceAdapt(double t) {
     const bool broken_away = hand_.fingers[f].breakaway;
     const double cap = broken_away ? forceCapTorque(f)
                                    : std::min({cfg_.hand_max_torque_nm, forceCapTorque(f),
-                                               goal_.max_finger_force_n * g.proximal_length_m});
-    const bool reached =
-        fingers_[f].force_n >= cfg_.force_reached_fraction * goal_.max_finger_force_n;
+                                               fingerForceLimit(f) * g.proximal_length_m});
+    const bool reached = fingers_[f].force_n >= cfg_.force_reached_fraction * fingerForceLimit(f);
     if (!reached && torque_cmd_[f] < cap - 1e-9) {
       torque_cmd_[f] = std::min(cap, torque_cmd_[f] + cfg_.force_step_nm);
       all_done = false;

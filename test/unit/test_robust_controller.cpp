@@ -702,7 +702,10 @@ TEST(RobustHappyPath, AlignedPalmThreeFingersWeightAfterLiftSucceeds) {
   EXPECT_GT(st.grasp_width_m, 0.0);
   EXPECT_LE(st.peak_commanded_force_n, 10.0 + 1e-9);
   EXPECT_GT(st.peak_commanded_force_n, 0.9 * 10.0 - 1e-9);
-  for (int f = 0; f < 3; ++f) EXPECT_NEAR(st.fingertip_force_n[f], 10.0, 1.0) << "finger " << f;
+  // Spread 0: F1 and F2 get half the goal's force each, F3 (which carries their sum) all of it.
+  for (int f = 0; f < 3; ++f)
+    EXPECT_NEAR(st.fingertip_force_n[f], 10.0 * rgp::FingerForceShare(f, 0.0), 1.0)
+        << "finger " << f;
   // The lift went up 0.15 m in the world from where the fingers closed, then the evaluation
   // moved back down 5 mm to read the weight again.
   const Pose at_force = h.entries(Phase::kForceAdapt).front().commanded;

@@ -86,4 +86,12 @@ struct HandGeometry {
   double fingertipForceForProximalTorque(double torque_nm) const;
 };
 
+/// The fraction of a grasp's per-finger force limit that finger `f` may be driven to at spread
+/// angle `spread_rad`, so that no finger's contact force exceeds the limit. F1 and F2 turn by
+/// the spread angle away from facing F3; with the object in equilibrium F3 carries
+/// 2 F cos(spread) when F1 and F2 press F each, and the worm gears (no back-driving) make a
+/// still F3 a wall, whatever its own torque limit. So F1 and F2 get min(1, 1 / (2 cos spread))
+/// (0.5 in the cylindrical preshape, 1 from 60 deg, the spherical one) and F3 gets 1.
+double FingerForceShare(int finger, double spread_rad);
+
 }  // namespace robust_grasp_primitive

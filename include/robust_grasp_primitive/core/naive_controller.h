@@ -130,7 +130,8 @@ class NaiveController : public GraspController {
   double start_s_ = 0.0;
   double phase_start_s_ = 0.0;
   double timeout_s_ = 0.0;
-  double torque_limit_nm_ = 0.0;  ///< proximal limit giving the goal's fingertip force
+  /// Per finger: the proximal limit giving its share of the goal's fingertip force.
+  std::array<double, kNumFingers> torque_limit_nm_{};
   double preshape_rad_ = 0.0;
   std::optional<double> preshape_reached_s_;  ///< when the preshape was reached (tare start)
 

@@ -233,13 +233,17 @@ class RobustController : public GraspController {
   void commandFingers(double position_rad, double torque_nm, double speed_rad_s,
                       HandCommand::SpreadMode spread_mode, double spread_rad);
   void commandHold();
-  /// The goal's force at the fingertip lever as a torque limit, capped by the hand's.
-  double goalTorqueCap() const;
+  /// Finger f's force limit: the goal's, times its share at the measured spread
+  /// (FingerForceShare: F1 and F2 half of it in the cylindrical preshape, since F3 carries
+  /// their sum), so that no contact force exceeds the goal's limit.
+  double fingerForceLimit(int f) const;
+  /// Finger f's force limit at the fingertip lever as a torque limit, capped by the hand's.
+  double goalTorqueCap(int f) const;
   /// Adds a wrist sample to the tare average; true (and tare_ set) once it is complete.
   bool tareAveraged(double t);
   /// Contact lever used to turn the goal force into a torque limit for finger f.
   double contactLeverForCap(int f) const;
-  /// The torque limit that gives the goal's force at finger f's contact, capped by the hand.
+  /// The torque limit that gives finger f's force limit at its contact, capped by the hand.
   double forceCapTorque(int f) const;
   /// Finger f's position command for the lift: lift_closing_margin_rad beyond where it is.
   double liftFingerTarget(int f) const;
