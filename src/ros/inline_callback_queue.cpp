@@ -18,6 +18,11 @@ InlineCallbackQueue::~InlineCallbackQueue() {
 }
 
 bool InlineCallbackQueue::runLocked(const ros::CallbackInterfacePtr& callback) {
+  struct Runner {  // this thread holds run_mutex_ while the callback runs, however it ends
+    std::atomic<std::thread::id>& id;
+    ~Runner() { id.store(std::thread::id()); }
+  } runner{runner_};
+  runner_.store(std::this_thread::get_id());
   if (!callback->ready()) return true;
   return callback->call() == ros::CallbackInterface::TryAgain;
 }
@@ -38,7 +43,6 @@ void InlineCallbackQueue::addCallback(const ros::CallbackInterfacePtr& callback,
         none_waiting = items_.empty();
       }
       if (none_waiting) {
-        runner_.store(self);
         bool again = false;
         try {
           again = runLocked(callback);
@@ -46,7 +50,6 @@ void InlineCallbackQueue::addCallback(const ros::CallbackInterfacePtr& callback,
           // The delivering thread is roscpp's: an exception must not unwind through it.
           ROS_ERROR("callback threw (message dropped): %s", e.what());
         }
-        runner_.store(std::thread::id());
         if (!again) {
           inline_calls_.fetch_add(1);
           return;
@@ -88,7 +91,7 @@ void InlineCallbackQueue::callAvailable(ros::WallDuration timeout) {
     n = items_.size();
   }
   for (size_t i = 0; i < n && !stopped_.load(); ++i) {
-    std::unique_lock<std::mutex> run(run_mutex_);
+    std::lock_guard<std::mutex> run(run_mutex_);
     Item item;
     {
       std::lock_guard<std::mutex> items(items_mutex_);
@@ -96,15 +99,8 @@ void InlineCallbackQueue::callAvailable(ros::WallDuration timeout) {
       item = std::move(items_.front());
       items_.pop_front();
     }
-    runner_.store(std::this_thread::get_id());
-    bool again = false;
-    try {
-      again = runLocked(item.callback);
-    } catch (...) {
-      runner_.store(std::thread::id());
-      throw;  // as ros::CallbackQueue: the spinning thread sees it
-    }
-    runner_.store(std::thread::id());
+    // An exception goes on to the spinning thread, as with ros::CallbackQueue.
+    const bool again = runLocked(item.callback);
     if (again) {
       std::lock_guard<std::mutex> items(items_mutex_);
       items_.push_front(std::move(item));

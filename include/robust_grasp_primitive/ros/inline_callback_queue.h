@@ -1,6 +1,6 @@
 // InlineCallbackQueue: a roscpp callback queue that runs a subscription's message callback in
 // the thread that received the message, when it can do so without breaking "one callback at a
-// time, in arrival order" (docs/action_server.md, "Inline callbacks").
+// time, in arrival order" (docs/action_server.md, "Where the callbacks run").
 //
 // With ros::CallbackQueue, every message crosses two threads: roscpp's network thread reads and
 // queues it, and the spinner thread wakes to run the callback. In lockstep the simulator waits
@@ -52,8 +52,6 @@ class InlineCallbackQueue : public ros::CallbackQueueInterface {
 
   /// From now on, message callbacks may run in the thread that delivers them.
   void enableInline() { inline_enabled_.store(true); }
-  /// Deferred callbacks only, as ros::CallbackQueue (for comparisons, and at shutdown).
-  void disableInline() { inline_enabled_.store(false); }
 
   /// Runs the deferred callbacks queued now, waiting up to `timeout` for the first one.
   void callAvailable(ros::WallDuration timeout);
@@ -80,7 +78,8 @@ class InlineCallbackQueue : public ros::CallbackQueueInterface {
     uint64_t owner_id;
   };
 
-  /// Runs one callback with run_mutex_ held by the caller; true if it must be tried again.
+  /// Runs one callback with run_mutex_ held by the caller, marking this thread as runner_ for
+  /// the time; true if it must be tried again.
   bool runLocked(const ros::CallbackInterfacePtr& callback);
 
   std::mutex run_mutex_;                  // held while any callback of this queue runs
