@@ -64,6 +64,11 @@ robust:
   force_step_nm: 0.05
   force_step_period_s: 0.04
   force_reached_fraction: 0.9
+  force_relief_tolerance: 0.1
+  force_relief_open_rad: 0.017453292519943295
+  force_relief_open_s: 0.3
+  force_relief_settle_s: 0.3
+  max_force_reliefs: 3
   lift_closing_margin_rad: 0.03490658503988659
   min_lifted_weight_n: 0.3
   evaluate_time_s: 0.4

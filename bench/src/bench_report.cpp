@@ -269,7 +269,7 @@ const std::vector<std::string>& counterColumns() {
   static const std::vector<std::string> v = {
       "y_corrections", "z_corrections",      "parallel_retries", "centring_moves",
       "regrasps",      "reflex_object_lost", "reflex_adduction", "reflex_finger_missed",
-      "table_retreats", "sensor_holds"};
+      "table_retreats", "sensor_holds",      "force_reliefs"};
   return v;
 }
 

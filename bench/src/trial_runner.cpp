@@ -133,12 +133,26 @@ TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const Runner
     int refused = 0;
 
     // Ground truth, for judging only: never passed to the controller.
+    const std::size_t window = static_cast<std::size_t>(std::max(
+        1l, std::lround(kSustainedForceWindowS / config.sim_params.physics.step_s)));
+    std::array<std::vector<double>, kNumFingers> recent;  // the last `window` steps, a ring
+    std::array<double, kNumFingers> recent_sum{};
+    std::size_t observed = 0;
+    for (auto& v : recent) v.assign(window, 0.0);
     auto observe = [&](double t) {
       const sim::GroundTruth g = world.groundTruth();
       const double z = g.world_T_object.position_m.z();
       if (r.time_to_lift_s < 0.0 && z >= lifted_z) r.time_to_lift_s = t;
-      for (double f : g.true_fingertip_force_n)
-        r.max_true_force_n = std::max(r.max_true_force_n, f);
+      const std::size_t slot = observed++ % window;
+      for (int f = 0; f < kNumFingers; ++f) {
+        const double force = g.true_fingertip_force_n[f];
+        r.max_true_force_n = std::max(r.max_true_force_n, force);
+        recent_sum[f] += force - recent[f][slot];
+        recent[f][slot] = force;
+        if (observed >= window)
+          r.max_sustained_true_force_n =
+              std::max(r.max_sustained_true_force_n, recent_sum[f] / window);
+      }
       return z;
     };
     auto apply = [&](const ControllerOutput& out) {
@@ -283,7 +297,7 @@ std::string csvHeader() {
   return "object,condition,controller,trial,seed,success,outcome,time_to_lift_s,sim_time_s,"
          "y_corrections,z_corrections,parallel_retries,centring_moves,regrasps,"
          "reflex_object_lost,reflex_adduction,reflex_finger_missed,table_retreats,sensor_holds,"
-         "peak_commanded_force_n,max_true_force_n,sim_params_hash";
+         "force_reliefs,peak_commanded_force_n,max_true_force_n,max_sustained_true_force_n,sim_params_hash";
 }
 
 std::string csvRow(const TrialResult& r) {
@@ -291,13 +305,14 @@ std::string csvRow(const TrialResult& r) {
   char buf[512];
   std::snprintf(buf, sizeof(buf),
                 "%s,%s,%s,%d,%" PRIu64
-                ",%d,%s,%.4f,%.4f,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%.4f,%.4f,%016" PRIx64,
+                ",%d,%s,%.4f,%.4f,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%.4f,%.4f,%.4f,%016" PRIx64,
                 r.object.c_str(), r.condition.c_str(), toString(r.controller), r.trial, r.seed,
                 r.success ? 1 : 0, toString(r.outcome), r.time_to_lift_s, r.sim_time_s,
                 c.y_alignment_corrections, c.z_alignment_corrections, c.parallel_face_retries,
                 c.centring_moves, c.regrasps, c.reflex_object_lost, c.reflex_adduction,
-                c.reflex_finger_missed, c.table_retreats, c.sensor_holds, r.peak_commanded_force_n,
-                r.max_true_force_n, r.sim_params_hash);
+                c.reflex_finger_missed, c.table_retreats, c.sensor_holds, c.force_reliefs,
+                r.peak_commanded_force_n, r.max_true_force_n, r.max_sustained_true_force_n,
+                r.sim_params_hash);
   return buf;
 }
 

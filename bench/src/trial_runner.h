@@ -43,6 +43,9 @@ struct RunnerConfig {
   std::string validate() const;
 };
 
+/// The window of TrialResult::max_sustained_true_force_n.
+constexpr double kSustainedForceWindowS = 0.01;
+
 /// One row of trials.csv.
 struct TrialResult {
   std::string object;
@@ -57,7 +60,10 @@ struct TrialResult {
   double sim_time_s = 0.0;       ///< the whole simulated duration, hold included
   GraspCounters counters;
   double peak_commanded_force_n = 0.0;  ///< from the torque limits actually sent to the hand
-  double max_true_force_n = 0.0;        ///< largest true fingertip normal force seen
+  double max_true_force_n = 0.0;        ///< largest true fingertip normal force in one step
+  /// Largest true fingertip normal force averaged over kSustainedForceWindowS: what the
+  /// finger pressed with, without the one-step spikes of the contact solver (docs/results).
+  double max_sustained_true_force_n = 0.0;
   uint64_t sim_params_hash = 0;
 };
 

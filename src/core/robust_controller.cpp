@@ -84,6 +84,10 @@ std::string RobustConfig::validate() const {
       {"force_step_nm", force_step_nm, 1e-4, 1.0},
       {"force_step_period_s", force_step_period_s, 1e-3, 1.0},
       {"force_reached_fraction", force_reached_fraction, 0.1, 1.0},
+      {"force_relief_tolerance", force_relief_tolerance, 0.0, 1.0},
+      {"force_relief_open_rad", force_relief_open_rad, 1e-4, 0.2},
+      {"force_relief_open_s", force_relief_open_s, 1e-3, 2.0},
+      {"force_relief_settle_s", force_relief_settle_s, 1e-3, 2.0},
       {"lift_closing_margin_rad", lift_closing_margin_rad, 0.0, geometry.proximal_max_rad},
       {"min_lifted_weight_n", min_lifted_weight_n, 0.0, 100.0},
       {"evaluate_time_s", evaluate_time_s, 1e-3, 10.0},
@@ -109,7 +113,8 @@ std::string RobustConfig::validate() const {
                                                 {"max_z_corrections", max_z_corrections},
                                                 {"max_parallel_retries", max_parallel_retries},
                                                 {"max_centring_moves", max_centring_moves},
-                                                {"max_reflexes", max_reflexes}};
+                                                {"max_reflexes", max_reflexes},
+                                                {"max_force_reliefs", max_force_reliefs}};
   for (const auto& [name, v] : counts)
     if (v < 0 || v > 100) return std::string(name) + ": must be in [0, 100] (got " + num(v) + ")";
   if (close_torque_nm > hand_max_torque_nm)
@@ -338,21 +343,24 @@ double RobustController::forceCapTorque(int f) const {
                   fingerForceLimit(f) * contactLeverForCap(f) * cfg_.geometry.distal_drive_ratio);
 }
 
-double RobustController::liftFingerTarget(int f) const {
+double RobustController::motorPositionRad(int f, double ahead_rad) const {
   const HandGeometry& g = cfg_.geometry;
   const FingerState& s = hand_.fingers[f];
-  const double margin = cfg_.lift_closing_margin_rad;
   // The motor's position is in proximal units. Before breakaway it drives the proximal joint;
   // after it, the travel beyond the lock point (where the proximal link stopped) drives the
   // distal link alone, distal_drive_ratio times as far, from where the coupling left it.
-  double target = s.proximal_rad + margin;
+  double target = s.proximal_rad + ahead_rad;
   if (s.breakaway)
     target = s.proximal_rad +
-             std::max(0.0, s.distal_rad + margin - g.distal_coupling_ratio * s.proximal_rad) /
+             std::max(0.0, s.distal_rad + ahead_rad - g.distal_coupling_ratio * s.proximal_rad) /
                  g.distal_drive_ratio;
   // A garbled reading must not become a garbled command: then close as far as the hand goes.
   if (!std::isfinite(target)) return g.proximal_max_rad;
   return std::clamp(target, g.proximal_min_rad, g.proximal_max_rad);
+}
+
+double RobustController::liftFingerTarget(int f) const {
+  return motorPositionRad(f, cfg_.lift_closing_margin_rad);
 }
 
 void RobustController::notePeakForce(int f, double torque_nm) {
@@ -1182,15 +1190,44 @@ void RobustController::tickRegrasp(double t) {
 }
 
 void RobustController::tickForceAdapt(double t) {
+  enum { kStart = 0, kRamp, kRelieveOpen, kRelieveClose };
   const HandGeometry& g = cfg_.geometry;
-  if (sub_ == 0) {
+  if (sub_ == kStart) {
     for (int f = 0; f < kNumFingers; ++f) torque_cmd_[f] = hand_cmd_.finger_torque_limit_nm[f];
     last_force_step_s_ = t;
-    sub_ = 1;
+    reliefs_ = 0;
+    sub_ = kRamp;
     return;
   }
+  if (sub_ == kRelieveOpen) {
+    // Every finger a little open, at the torque it had: then close again at the lowered one.
+    bool there = true;
+    for (int f = 0; f < kNumFingers; ++f)
+      there = there && motorPositionRad(f) <= hand_cmd_.finger_position_rad[f] + 0.2 * kDeg;
+    if (!there && t - sub_start_s_ < cfg_.force_relief_open_s) return;
+    HandCommand c = hand_cmd_;
+    for (int f = 0; f < kNumFingers; ++f) {
+      c.finger_position_rad[f] = g.proximal_max_rad;
+      c.finger_torque_limit_nm[f] = torque_cmd_[f];
+    }
+    hand_cmd_ = c;
+    hand_cmd_dirty_ = true;
+    sub_ = kRelieveClose;
+    sub_start_s_ = t;
+    return;
+  }
+  if (sub_ == kRelieveClose && t - sub_start_s_ < cfg_.force_relief_settle_s) return;
   if (t - last_force_step_s_ < cfg_.force_step_period_s) return;
   last_force_step_s_ = t;
+  // The fingers press on one object: raising one finger's torque raises what the others feel.
+  // So every finger stops once any has reached its share of the goal's force.
+  bool any_reached = false;
+  double worst = 0.0;  // the largest measured force over its limit
+  for (int f = 0; f < kNumFingers; ++f) {
+    const double ratio = fingers_[f].force_n / fingerForceLimit(f);
+    any_reached = any_reached || ratio >= cfg_.force_reached_fraction;
+    worst = std::max(worst, ratio);
+  }
   bool all_done = true;
   HandCommand c = hand_cmd_;
   c.spread_mode = HandCommand::SpreadMode::kHold;
@@ -1202,8 +1239,7 @@ void RobustController::tickForceAdapt(double t) {
     const double cap = broken_away ? forceCapTorque(f)
                                    : std::min({cfg_.hand_max_torque_nm, forceCapTorque(f),
                                                fingerForceLimit(f) * g.proximal_length_m});
-    const bool reached = fingers_[f].force_n >= cfg_.force_reached_fraction * fingerForceLimit(f);
-    if (!reached && torque_cmd_[f] < cap - 1e-9) {
+    if (sub_ == kRamp && !any_reached && torque_cmd_[f] < cap - 1e-9) {
       torque_cmd_[f] = std::min(cap, torque_cmd_[f] + cfg_.force_step_nm);
       all_done = false;
     }
@@ -1212,6 +1248,24 @@ void RobustController::tickForceAdapt(double t) {
     c.finger_position_rad[f] = g.proximal_max_rad;
     c.finger_torque_limit_nm[f] = torque_cmd_[f];
     notePeakForce(f, torque_cmd_[f]);
+  }
+  // A finger over its limit: the worm gears hold whatever the others pushed in, so a lower
+  // torque limit alone unloads nothing. Lower every finger's torque in proportion, open all a
+  // little and close again, and look once more.
+  if (all_done && worst > 1.0 + cfg_.force_relief_tolerance && reliefs_ < cfg_.max_force_reliefs) {
+    ++reliefs_;
+    ++status_.counters.force_reliefs;
+    for (int f = 0; f < kNumFingers; ++f) {
+      torque_cmd_[f] /= worst;
+      c.finger_position_rad[f] =
+          std::clamp(motorPositionRad(f) - cfg_.force_relief_open_rad, g.proximal_min_rad,
+                     g.proximal_max_rad);
+    }
+    hand_cmd_ = c;
+    hand_cmd_dirty_ = true;
+    sub_ = kRelieveOpen;
+    sub_start_s_ = t;
+    return;
   }
   hand_cmd_ = c;
   hand_cmd_dirty_ = true;

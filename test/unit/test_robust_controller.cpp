@@ -185,6 +185,8 @@ class FakeRobot {
   /// Normal force the finger presses on the object with (N).
   double fingerForce(int f) const { return force_[f]; }
   bool carrying() const { return carrying_; }
+  /// Lever of the scripted pad contact about the distal joint (m).
+  double contactLever() const { return padLever(); }
   double lastSampleS(Stream s) const { return last_sample_s_[s]; }
 
   bool streamUp(Stream s, double t) const {
@@ -703,9 +705,15 @@ TEST(RobustHappyPath, AlignedPalmThreeFingersWeightAfterLiftSucceeds) {
   EXPECT_LE(st.peak_commanded_force_n, 10.0 + 1e-9);
   EXPECT_GT(st.peak_commanded_force_n, 0.9 * 10.0 - 1e-9);
   // Spread 0: F1 and F2 get half the goal's force each, F3 (which carries their sum) all of it.
+  // F1 and F2 reach theirs in the close; force adaptation then raises no finger (in a real
+  // grasp F3 would push them over), so F3 keeps what the close gave it.
   for (int f = 0; f < 3; ++f)
-    EXPECT_NEAR(st.fingertip_force_n[f], 10.0 * rgp::FingerForceShare(f, 0.0), 1.0)
+    EXPECT_LE(st.fingertip_force_n[f], 10.0 * rgp::FingerForceShare(f, 0.0) + 0.5)
         << "finger " << f;
+  for (int f : {rgp::kF1, rgp::kF2})
+    EXPECT_NEAR(st.fingertip_force_n[f], 10.0 * rgp::FingerForceShare(f, 0.0), 0.5)
+        << "finger " << f;
+  EXPECT_GT(st.fingertip_force_n[rgp::kF3], 5.0);
   // The lift went up 0.15 m in the world from where the fingers closed, then the evaluation
   // moved back down 5 mm to read the weight again.
   const Pose at_force = h.entries(Phase::kForceAdapt).front().commanded;
@@ -1972,4 +1980,92 @@ TEST(RobustLift, FingersMayCloseOnlyTheMarginFurtherDuringTheLift) {
   h.runToEnd();
   for (const HandEvent& e : h.hands)
     for (int f = 0; f < 3; ++f) EXPECT_TRUE(std::isfinite(e.cmd.finger_position_rad[f])) << f;
+}
+
+// The torque limits force adaptation sends to finger f, in order.
+std::vector<double> forceAdaptTorques(const Harness& h, int f) {
+  std::vector<double> v;
+  for (const HandEvent& e : h.hands)
+    if (e.phase == Phase::kForceAdapt) v.push_back(e.cmd.finger_torque_limit_nm[f]);
+  return v;
+}
+
+TEST(RobustForceAdapt, EveryFingerStopsRaisingItsTorqueOnceAnyHasReachedItsForce) {
+  // In force adaptation F1 and F2 read 2.5 N, half their share of the 10 N goal. With F3 reading what its torque gives, every finger ramps; with F3 reading 95 % of its
+  // limit (the others pushed it there, within the relief's tolerance), none does.
+  // A light close (0.1 N m) leaves every finger below its force cap, free to ramp.
+  RobustConfig cfg;
+  cfg.close_torque_nm = 0.1;
+  for (bool f3_reached : {false, true}) {
+    Harness h(happyScenario(), cfg);
+    const double lever = h.robot.contactLever();
+    h.in_filter = [&](SensorInputs& in) {
+      if (!in.hand || h.ctrl.phase() != Phase::kForceAdapt) return;
+      for (int f : {rgp::kF1, rgp::kF2})
+        in.hand->fingers[f].strain_torque_nm = 0.01 + 2.5 * lever;  // the fake's bias + 2.5 N
+      if (f3_reached) in.hand->fingers[rgp::kF3].strain_torque_nm = 0.01 + 9.5 * lever;
+    };
+    ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "");
+    ASSERT_TRUE(h.runToEnd());
+    EXPECT_EQ(h.ctrl.status().outcome, Outcome::kSucceeded) << h.ctrl.status().message;
+    EXPECT_EQ(h.ctrl.status().counters.force_reliefs, 0);
+    for (int f = 0; f < 3; ++f) {
+      const std::vector<double> v = forceAdaptTorques(h, f);
+      ASSERT_GE(v.size(), 2u);
+      const double rise = *std::max_element(v.begin(), v.end()) - v.front();
+      if (f3_reached) {
+        EXPECT_LE(rise, 1e-12) << "finger " << f << " ramps though F3 reached its force";
+      } else {
+        EXPECT_GT(rise, 0.01) << "finger " << f << " does not ramp though none reached its force";
+      }
+    }
+  }
+}
+
+TEST(RobustForceAdapt, AFingerOverItsLimitReopensEveryFingerAndClosesAtLowerTorque) {
+  Harness h(happyScenario());
+  const double lever = h.robot.contactLever();
+  // Until the relief, F3 reads 5 N more than it would from its own torque: what the worm gears
+  // lock in when F1 and F2 push the object onto it (10 N limit: 1.5 times over).
+  h.in_filter = [&](SensorInputs& in) {
+    if (in.hand && h.ctrl.phase() == Phase::kForceAdapt &&
+        h.ctrl.status().counters.force_reliefs == 0)
+      in.hand->fingers[rgp::kF3].strain_torque_nm += 5.0 * lever;
+  };
+  ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "");
+  ASSERT_TRUE(h.runToEnd());
+  const auto& st = h.ctrl.status();
+  EXPECT_EQ(st.outcome, Outcome::kSucceeded) << st.message;
+  EXPECT_EQ(st.counters.force_reliefs, 1);
+  // The relief: every finger commanded open by force_relief_open_rad from where it stands
+  // (60 deg), at the torque it had; then closed again at that torque over the worst ratio.
+  const RobustConfig& cfg = h.ctrl.config();
+  int relief = -1;
+  for (std::size_t i = 0; i < h.hands.size(); ++i)
+    if (h.hands[i].phase == Phase::kForceAdapt &&
+        h.hands[i].cmd.finger_position_rad[rgp::kF3] < 60.0 * kDeg) {
+      relief = static_cast<int>(i);
+      break;
+    }
+  ASSERT_GE(relief, 1) << "no opening command in force adaptation";
+  const HandCommand& open = h.hands[relief].cmd;
+  const HandCommand& before = h.hands[relief - 1].cmd;
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_NEAR(open.finger_position_rad[f], 60.0 * kDeg - cfg.force_relief_open_rad, 1e-6) << f;
+    EXPECT_NEAR(open.finger_torque_limit_nm[f], before.finger_torque_limit_nm[f], 1e-12) << f;
+  }
+  ASSERT_LT(static_cast<std::size_t>(relief + 1), h.hands.size());
+  const HandCommand& again = h.hands[relief + 1].cmd;
+  // Every finger's torque divided by the same ratio: F3's reading over its limit, which was
+  // more than force_relief_tolerance.
+  const double ratio = before.finger_torque_limit_nm[rgp::kF3] /
+                       again.finger_torque_limit_nm[rgp::kF3];
+  EXPECT_GT(ratio, 1.0 + cfg.force_relief_tolerance);
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_EQ(again.finger_position_rad[f], cfg.geometry.proximal_max_rad) << f;
+    EXPECT_NEAR(again.finger_torque_limit_nm[f], before.finger_torque_limit_nm[f] / ratio, 1e-12)
+        << f;
+  }
+  // And then F3 is within its limit: the lift starts without a second relief.
+  EXPECT_LE(st.fingertip_force_n[rgp::kF3], 10.0 * (1.0 + cfg.force_relief_tolerance));
 }

@@ -53,6 +53,10 @@
   X(force_step_nm) \
   X(force_step_period_s) \
   X(force_reached_fraction) \
+  X(force_relief_tolerance) \
+  X(force_relief_open_rad) \
+  X(force_relief_open_s) \
+  X(force_relief_settle_s) \
   X(lift_closing_margin_rad) \
   X(min_lifted_weight_n) \
   X(evaluate_time_s) \
@@ -76,6 +80,7 @@
   X(max_parallel_retries) \
   X(max_centring_moves) \
   X(max_reflexes) \
+  X(max_force_reliefs) \
 
 #define RGP_ROBUST_BOOL_PARAMS(X) \
   X(align_about_x) \

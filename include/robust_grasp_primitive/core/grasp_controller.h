@@ -72,6 +72,9 @@ struct GraspCounters {
   /// ROBUST: times a silent sensor stream stopped the hand to wait for it (then resumed, or
   /// ended SENSOR_FAULT).
   int sensor_holds = 0;
+  /// ROBUST: times force adaptation found a finger's measured force over its limit and
+  /// re-closed every finger at proportionally lower torque.
+  int force_reliefs = 0;
 };
 
 /// Everything a caller may show while the grasp runs and report when it ends.

@@ -122,6 +122,14 @@ struct RobustConfig {
   double force_step_nm = 0.05;
   double force_step_period_s = 0.04;
   double force_reached_fraction = 0.9;
+  /// After the ramp, a finger whose measured force is more than this fraction over its limit
+  /// makes every finger open force_relief_open_rad and close again at its torque divided by
+  /// that finger's force over its limit; at most max_force_reliefs times.
+  double force_relief_tolerance = 0.1;
+  double force_relief_open_rad = 1.0 * M_PI / 180.0;
+  double force_relief_open_s = 0.3;    ///< longest wait for the fingers to open
+  double force_relief_settle_s = 0.3;  ///< wait after closing again before looking
+  int max_force_reliefs = 3;
   /// During the lift (and after) a finger keeps its torque limit but may close only this much
   /// further than where force adaptation left it (of the joint its motor drives: the distal
   /// link once broken away). Measured on cylinder4, paper protocol seed 1 (36 trials): 2 deg
@@ -245,6 +253,9 @@ class RobustController : public GraspController {
   double contactLeverForCap(int f) const;
   /// The torque limit that gives finger f's force limit at its contact, capped by the hand.
   double forceCapTorque(int f) const;
+  /// Finger f's motor position (proximal units), plus ahead_rad of the joint it drives (the
+  /// distal one once broken away), within the joint range.
+  double motorPositionRad(int f, double ahead_rad = 0.0) const;
   /// Finger f's position command for the lift: lift_closing_margin_rad beyond where it is.
   double liftFingerTarget(int f) const;
   void notePeakForce(int f, double torque_nm);
@@ -360,6 +371,7 @@ class RobustController : public GraspController {
   bool centring_done_ = false;
   std::array<double, kNumFingers> torque_cmd_{};
   double last_force_step_s_ = 0.0;
+  int reliefs_ = 0;  ///< force reliefs in this force adaptation
   int reflexes_ = 0;
   Eigen::Quaterniond tare_orientation_ = Eigen::Quaterniond::Identity();  ///< palm at the tare
   double carried_up_n_ = 0.0;  ///< evaluate: what the wrist carried after the lift
