@@ -299,6 +299,10 @@ TrialRow parseTrialRow(const std::string& header, const std::string& line,
   if (const std::string* v = col("time_to_lift_s", false)) r.time_to_lift_s = toDouble(*v, where, "time_to_lift_s");
   if (const std::string* v = col("sim_time_s", false)) r.sim_time_s = toDouble(*v, where, "sim_time_s");
   if (const std::string* v = col("sim_params_hash", false)) r.sim_params_hash = *v;
+  if (const std::string* v = col("goal_force_n", false)) r.goal_force_n = toDouble(*v, where, "goal_force_n");
+  if (const std::string* v = col("max_true_force_n", false)) r.true_force_n = toDouble(*v, where, "max_true_force_n");
+  if (const std::string* v = col("max_sustained_true_force_n", false))
+    r.sustained_force_n = toDouble(*v, where, "max_sustained_true_force_n");
   for (const std::string& c : counterColumns()) {
     const std::string* v = col(c, false);
     r.counters.push_back(v ? toInt(*v, where, c) : 0);
@@ -602,6 +606,44 @@ std::string renderReport(const TrialsCsv& csv, const ReportInfo& info, const Pap
     md << " |\n";
   }
   md << "\n";
+
+  // Ground truth fingertip forces against the goal's limit.
+  {
+    std::ostringstream rows;
+    for (const auto& ctl : ctls) {
+      std::vector<double> step, sustained;
+      int over5 = 0, over20 = 0;
+      for (const TrialRow& r : csv.rows) {
+        if (r.controller != ctl || r.sustained_force_n < 0.0 || r.true_force_n < 0.0 ||
+            r.goal_force_n <= 0.0)
+          continue;
+        step.push_back(r.true_force_n);
+        sustained.push_back(r.sustained_force_n);
+        over5 += r.sustained_force_n > 1.05 * r.goal_force_n;
+        over20 += r.sustained_force_n > 1.20 * r.goal_force_n;
+      }
+      if (sustained.empty()) continue;
+      auto spread = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return fixed(median(v), 1) + " / " + fixed(v[(v.size() * 9) / 10], 1) + " / " +
+               fixed(v.back(), 1);
+      };
+      const int n = static_cast<int>(sustained.size());
+      rows << "| " << ctl << " | " << n << " | " << spread(step) << " | " << spread(sustained)
+           << " | " << over5 << "/" << n << " | " << over20 << "/" << n << " |\n";
+    }
+    if (!rows.str().empty()) {
+      md << "## Fingertip force (sim ground truth)\n\n"
+            "Per trial, the largest true normal force of any distal link on the object (the "
+            "controllers never see it): in one 1 ms step, and averaged over 10 ms (without the "
+            "contact solver's one-step spikes). Median / 90th percentile / largest over the "
+            "trials, N; then the trials whose 10 ms peak exceeds the goal's force limit by more "
+            "than 5 % and 20 %.\n\n"
+            "| controller | trials | peak in one step | peak over 10 ms | over the limit by > 5 % "
+            "| by > 20 % |\n|---|---|---|---|---|---|\n"
+         << rows.str() << "\n";
+    }
+  }
 
   // Monte Carlo trials (condition mc_rDEG_tFRAC_K): success against error magnitude.
   {

@@ -73,6 +73,9 @@ struct TrialRow {
   double time_to_lift_s = -1.0;
   double sim_time_s = 0.0;
   std::vector<int> counters;  ///< in the order of counterColumns()
+  /// Fingertip forces (N); -1 where the file has no such column or the run could not see them
+  /// (--transport ros has no ground truth).
+  double goal_force_n = -1.0, true_force_n = -1.0, sustained_force_n = -1.0;
 };
 
 /// Counter columns of trials.csv summarised in the report (corrections, regrasps, reflexes).

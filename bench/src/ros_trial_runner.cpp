@@ -143,6 +143,7 @@ struct RosTrialRunner::Impl {
   TrialResult run(const sim::TrialSetup& setup, int trial_index) {
     TrialResult r = namedResult(setup, trial_index);
     r.max_true_force_n = -1.0;  // not observable over ROS
+    r.max_sustained_true_force_n = -1.0;
     r.sim_params_hash = 0;      // the running sim's parameters are not published
     std::string why;
     const auto fail = [&r](const std::string& message) {
@@ -211,6 +212,7 @@ struct RosTrialRunner::Impl {
     r.counters.reflex_adduction = res->reflex_adduction;
     r.counters.reflex_finger_missed = res->reflex_finger_missed;
     r.counters.table_retreats = res->table_retreats;
+    r.counters.force_reliefs = res->force_reliefs;
 
     // The hold, as in-process: from the end of the goal (its sim time: the goal starts at the
     // reset's t = 0), the last commands stay in force; the object must stay up throughout.

@@ -92,8 +92,10 @@ TrialResult namedResult(const std::string& object, const std::string& condition,
 }
 
 TrialResult namedResult(const sim::TrialSetup& setup, int trial, const std::string& message) {
-  return namedResult(setup.object.name, setup.condition.name, setup.controller, trial, setup.seed,
-                     message);
+  TrialResult r = namedResult(setup.object.name, setup.condition.name, setup.controller, trial,
+                              setup.seed, message);
+  r.goal_force_n = setup.goal.max_finger_force_n;
+  return r;
 }
 
 uint64_t trialSeed(uint64_t bench_seed, const std::string& object, const std::string& condition,
@@ -297,7 +299,7 @@ std::string csvHeader() {
   return "object,condition,controller,trial,seed,success,outcome,time_to_lift_s,sim_time_s,"
          "y_corrections,z_corrections,parallel_retries,centring_moves,regrasps,"
          "reflex_object_lost,reflex_adduction,reflex_finger_missed,table_retreats,sensor_holds,"
-         "force_reliefs,peak_commanded_force_n,max_true_force_n,max_sustained_true_force_n,sim_params_hash";
+         "force_reliefs,goal_force_n,peak_commanded_force_n,max_true_force_n,max_sustained_true_force_n,sim_params_hash";
 }
 
 std::string csvRow(const TrialResult& r) {
@@ -305,13 +307,13 @@ std::string csvRow(const TrialResult& r) {
   char buf[512];
   std::snprintf(buf, sizeof(buf),
                 "%s,%s,%s,%d,%" PRIu64
-                ",%d,%s,%.4f,%.4f,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%.4f,%.4f,%.4f,%016" PRIx64,
+                ",%d,%s,%.4f,%.4f,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%016" PRIx64,
                 r.object.c_str(), r.condition.c_str(), toString(r.controller), r.trial, r.seed,
                 r.success ? 1 : 0, toString(r.outcome), r.time_to_lift_s, r.sim_time_s,
                 c.y_alignment_corrections, c.z_alignment_corrections, c.parallel_face_retries,
                 c.centring_moves, c.regrasps, c.reflex_object_lost, c.reflex_adduction,
                 c.reflex_finger_missed, c.table_retreats, c.sensor_holds, c.force_reliefs,
-                r.peak_commanded_force_n, r.max_true_force_n, r.max_sustained_true_force_n,
+                r.goal_force_n, r.peak_commanded_force_n, r.max_true_force_n, r.max_sustained_true_force_n,
                 r.sim_params_hash);
   return buf;
 }

@@ -59,6 +59,7 @@ struct TrialResult {
   double time_to_lift_s = -1.0;  ///< first sim time the object was lifted; -1 if never
   double sim_time_s = 0.0;       ///< the whole simulated duration, hold included
   GraspCounters counters;
+  double goal_force_n = 0.0;            ///< the goal's max_finger_force
   double peak_commanded_force_n = 0.0;  ///< from the torque limits actually sent to the hand
   double max_true_force_n = 0.0;        ///< largest true fingertip normal force in one step
   /// Largest true fingertip normal force averaged over kSustainedForceWindowS: what the

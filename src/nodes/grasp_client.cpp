@@ -297,20 +297,20 @@ int main(int argc, char** argv) {
   }
   std::printf("  duration %.3f s (sim), grasp width %.4f m, y/z corrections %d/%d, parallel "
               "retries %d, centring %d, regrasps %d, reflexes lost/adduction/missed %d/%d/%d, "
-              "table retreats %d\n",
+              "table retreats %d, force reliefs %d\n",
               r->duration, r->grasp_width, r->y_alignment_corrections,
               r->z_alignment_corrections, r->parallel_face_retries, r->centring_moves,
               r->regrasps, r->reflex_object_lost, r->reflex_adduction, r->reflex_finger_missed,
-              r->table_retreats);
+              r->table_retreats, r->force_reliefs);
   std::printf("  wall %.3f s for %.3f s of sim time: real-time factor %.2f\n", wall_s, sim_s,
               wall_s > 0.0 ? sim_s / wall_s : 0.0);
   // One line with every result field at full precision, to compare runs (same seed, lockstep).
   std::printf("summary: outcome=%s success=%d duration=%.6f grasp_width=%.9f counters=%d,%d,%d,"
-              "%d,%d,%d,%d,%d,%d\n",
+              "%d,%d,%d,%d,%d,%d,%d\n",
               outcomeName(r->outcome), r->success ? 1 : 0, r->duration, r->grasp_width,
               r->y_alignment_corrections, r->z_alignment_corrections, r->parallel_face_retries,
               r->centring_moves, r->regrasps, r->reflex_object_lost, r->reflex_adduction,
-              r->reflex_finger_missed, r->table_retreats);
+              r->reflex_finger_missed, r->table_retreats, r->force_reliefs);
   std::fflush(stdout);
   spinner.stop();
   return r->success ? 0 : 1;

@@ -166,6 +166,7 @@ GraspPrimitiveResult resultFromStatus(const GraspStatus& st) {
   r.reflex_adduction = c.reflex_adduction;
   r.reflex_finger_missed = c.reflex_finger_missed;
   r.table_retreats = c.table_retreats;
+  r.force_reliefs = c.force_reliefs;
   return r;
 }
 

@@ -53,7 +53,7 @@ class BenchTransportRos(unittest.TestCase):
         # resolution of the object frame on tf (100 Hz), judged after the same 10 s hold.
         for key in ("y_corrections", "z_corrections", "parallel_retries", "centring_moves",
                     "regrasps", "reflex_object_lost", "reflex_adduction",
-                    "reflex_finger_missed", "table_retreats"):
+                    "reflex_finger_missed", "table_retreats", "force_reliefs"):
             self.assertEqual(b[key], a[key], key)
         self.assertAlmostEqual(float(b["time_to_lift_s"]), float(a["time_to_lift_s"]),
                                delta=0.0101)
@@ -62,6 +62,7 @@ class BenchTransportRos(unittest.TestCase):
                                float(a["peak_commanded_force_n"]), delta=1e-3)
         # What the full stack cannot show is marked, not made up.
         self.assertEqual(b["max_true_force_n"], "-1.0000")
+        self.assertEqual(b["max_sustained_true_force_n"], "-1.0000")
         self.assertEqual(b["sim_params_hash"], "0000000000000000")
 
     def test_refuses_what_cannot_reach_the_stack(self):

@@ -267,6 +267,38 @@ TEST(Report, PaperLayoutAndDisagreementMarkers) {
   EXPECT_NE(md.find("paper 2/5 (40%; printed 20%)†"), std::string::npos) << "garbled cell shown";
 }
 
+TEST(Report, FingertipForceSectionCountsTrialsOverTheGoalsLimit) {
+  const std::string header = kHeader + ",goal_force_n,max_true_force_n,max_sustained_true_force_n";
+  auto forceRow = [](const std::string& ctl, int trial, double step_n, double sustained_n) {
+    char extra[64];
+    std::snprintf(extra, sizeof(extra), ",15.0000,%.4f,%.4f", step_n, sustained_n);
+    return row("box1", "optimal", ctl, trial, true) + extra;
+  };
+  // Robust 10 ms peaks 14, 15.5 (within 5 % of 15 N), 16 (over 5 %), 19 (over 20 %); naive
+  // from the stack (-1: no ground truth) is left out.
+  const std::vector<std::string> l = {forceRow("robust", 0, 20.0, 14.0),
+                                      forceRow("robust", 1, 21.0, 15.5),
+                                      forceRow("robust", 2, 22.0, 16.0),
+                                      forceRow("robust", 3, 30.0, 19.0),
+                                      forceRow("naive", 0, -1.0, -1.0)};
+  rgb::TrialsCsv csv;
+  csv.header = header;
+  for (const auto& line : l) csv.rows.push_back(rgb::parseTrialRow(header, line, "test"));
+  const std::string md = rgb::renderReport(csv, rgb::ReportInfo{});
+  const std::size_t at = md.find("## Fingertip force (sim ground truth)");
+  ASSERT_NE(at, std::string::npos) << md;
+  const std::string section = md.substr(at, md.find("\n## ", at + 1) - at);
+  // Medians of 4: (21 + 22) / 2 and (15.5 + 16) / 2; the 90th percentile is the 4th value.
+  EXPECT_NE(section.find("| robust | 4 | 21.5 / 30.0 / 30.0 | 15.8 / 19.0 / 19.0 | 2/4 | 1/4 |"),
+            std::string::npos)
+      << section;
+  EXPECT_EQ(section.find("| naive | "), std::string::npos)
+      << "a run without ground truth has no row\n" << section;
+  // A file without the force columns has no such section.
+  const rgb::TrialsCsv old = table({row("box1", "optimal", "robust", 0, true)});
+  EXPECT_EQ(rgb::renderReport(old, rgb::ReportInfo{}).find("## Fingertip force"), std::string::npos);
+}
+
 // ------------------------------------------------------------------------ shard + merge (CLI)
 
 #ifdef RGP_GRASP_BENCH

@@ -195,9 +195,13 @@ TEST(TrialRunner, SeedsAndCsvAreDeterministic) {
   r.time_to_lift_s = 1.0 / 3.0;
   r.sim_time_s = 20.0;
   r.sim_params_hash = 0xabc;
+  r.counters.force_reliefs = 2;
+  r.goal_force_n = 15.0;
+  r.max_true_force_n = 16.25;
+  r.max_sustained_true_force_n = 14.5;
   EXPECT_EQ(rgb::csvRow(r),
-            "box2,optimal,naive,3,7,1,SUCCEEDED,0.3333,20.0000,0,0,0,0,0,0,0,0,0,0,0.0000,0.0000,"
-            "0000000000000abc");
+            "box2,optimal,naive,3,7,1,SUCCEEDED,0.3333,20.0000,0,0,0,0,0,0,0,0,0,0,2,15.0000,"
+            "0.0000,16.2500,14.5000,0000000000000abc");
   const std::string header = rgb::csvHeader(), row = rgb::csvRow(r);
   EXPECT_EQ(std::count(header.begin(), header.end(), ','), std::count(row.begin(), row.end(), ','));
   EXPECT_EQ(header.rfind("object,condition,controller,trial,seed,success,outcome,time_to_lift_s,"
@@ -219,6 +223,10 @@ TEST(TrialRunner, NaiveGraspsBox2InTheOptimalCondition) {
   EXPECT_GT(r.sim_time_s, r.time_to_lift_s + 10.0);  // the 10 s hold is part of the trial
   EXPECT_NEAR(r.peak_commanded_force_n, setup.goal.max_finger_force_n, 1e-9);
   EXPECT_GT(r.max_true_force_n, 1.0);
+  // The 10 ms average is never above the one-step peak, and a held box is pressed.
+  EXPECT_GT(r.max_sustained_true_force_n, 1.0);
+  EXPECT_LE(r.max_sustained_true_force_n, r.max_true_force_n);
+  EXPECT_EQ(r.goal_force_n, setup.goal.max_finger_force_n);
   EXPECT_EQ(r.sim_params_hash, config.sim_params.hash());
   RecordProperty("time_to_lift_s", std::to_string(r.time_to_lift_s));
 }
