@@ -395,6 +395,9 @@ std::string joinCommandLine(int argc, char** argv) {
   std::string s;
   for (int i = 0; i < argc; ++i) {
     std::string a = argv[i];
+    // The program by its name: rosrun passes the devel or install path, which says nothing
+    // about the run.
+    if (i == 0) a = std::filesystem::path(a).filename().string();
     const bool plain = !a.empty() && a.find_first_not_of(
                                          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
                                          "0123456789-_=./,:+%@") == std::string::npos;
