@@ -93,6 +93,9 @@ const char* const kUsage =
     "                               nothing can move is stepped as one body, ~4x faster closed;\n"
     "                               trajectories differ a little: docs/sim_parameters.md);\n"
     "                               in-process only (--weld: the default, accepted)\n"
+    "  --pad-patch M                each distal pad touches the object in one contact with the\n"
+    "                               spinning friction of a patch of radius M (m, at most 0.05;\n"
+    "                               default 0: the flat pad's own contacts); in-process only\n"
     "  --trace                      print every controller phase change (use with --jobs 1)\n"
     "  --trace-period S             with --trace: also one line of state every S s of sim time\n"
     "                               (ground truth, joints, the controller's estimates)\n"
@@ -178,6 +181,8 @@ long long parseInt(const std::string& s, const std::string& option, long long mi
 rgs::FaultSpec g_faults;
 /// --no-weld: the sim never welds a still hand (SimParams::physics.weld_still_hand).
 bool g_weld = true;
+/// --pad-patch M: SimParams::physics.pad_patch_radius_m (0: the flat pad boxes' contacts).
+double g_pad_patch_m = 0.0;
 double g_trace_period_s = 0.0;  ///< --trace-period
 
 Options parseArgs(int argc, char** argv) {
@@ -228,6 +233,8 @@ Options parseArgs(int argc, char** argv) {
       g_weld = true;
     } else if (arg == "--no-weld") {
       g_weld = false;
+    } else if (arg == "--pad-patch") {
+      g_pad_patch_m = parseReal(next(), arg, 0.0, 0.05);
     } else if (arg == "--controller") {
       o.controllers.clear();
       for (const auto& name : splitList(next(), arg)) {
@@ -308,6 +315,7 @@ rgb::TrialResult runJob(const Job& job, uint64_t bench_seed, bool trace) {
   config.trace_period_s = g_trace_period_s;
   config.faults = g_faults;
   config.sim_params.physics.weld_still_hand = g_weld;
+  config.sim_params.physics.pad_patch_radius_m = g_pad_patch_m;
   try {
     const rgs::TrialSetup setup = rgs::makeTrial(*job.object, *job.condition, job.controller, seed,
                                                  config.sim_params.hand.geometry);
@@ -689,6 +697,9 @@ int main(int argc, char** argv) {
     if (!g_weld)
       usageError("--transport ros: --no-weld acts in-process; give it to the simulator "
                  "(sim.launch sim_args:=\"--no-weld\")");
+    if (g_pad_patch_m > 0.0)
+      usageError("--transport ros: --pad-patch acts in-process; give it to the simulator "
+                 "(sim.launch sim_args:=\"--pad-patch M\")");
   }
 
   rgs::ObjectCatalog catalog = rgs::ObjectCatalog::builtin();

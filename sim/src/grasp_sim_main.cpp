@@ -92,6 +92,7 @@ int main(int argc, char** argv) {
     // the parameters actually in force.
     params.sensors.noise = options.noise;
     params.physics.weld_still_hand = options.weld;
+    params.physics.pad_patch_radius_m = options.pad_patch_m;
 
     rgs::SimServer server(options, params);
     g_stop_flag = &server.stopFlag();

@@ -102,7 +102,8 @@ std::string parseSimOptions(const std::vector<std::string>& args, SimOptions* ou
     const bool takes_value = name == "--object" || name == "--objects" || name == "--lcm-url" ||
                              name == "--rate" || name == "--lockstep-timeout" || name == "--seed" ||
                              name == "--lockstep-period" ||
-                             name == "--duration" || name == "--faults";
+                             name == "--duration" || name == "--faults" ||
+                             name == "--pad-patch";
     if (!takes_value) return "unknown option '" + name + "' (see --help)";
     if (!has_inline_value) {
       // "--object --lockstep" is a forgotten value, not an object called "--lockstep".
@@ -168,6 +169,12 @@ std::string parseSimOptions(const std::vector<std::string>& args, SimOptions* ou
     } else if (name == "--faults") {
       const std::string err = parseFaultSpec(value, &o.faults);
       if (!err.empty()) return "--faults: " + err;
+    } else if (name == "--pad-patch") {
+      double a = 0.0;
+      if (!parseDouble(value, &a) || !(a >= 0.0 && a <= 0.05)) {
+        return "--pad-patch: expected a contact patch radius in [0, 0.05] m, got '" + value + "'";
+      }
+      o.pad_patch_m = a;
     }
   }
   *out = o;
@@ -220,6 +227,9 @@ std::string simUsage() {
        "  --no-noise               turn sensor noise, bias and quantisation off (default on)\n"
        "  --no-weld                never weld a still hand (PhysicsParams::weld_still_hand,\n"
        "                           docs/sim_parameters.md; default: weld)\n"
+       "  --pad-patch M            one contact per distal pad and object, with the spinning\n"
+       "                           friction of a patch of radius M m (PhysicsParams::\n"
+       "                           pad_patch_radius_m; default 0: the flat pad's contacts)\n"
        "  --verbose                print a status line per simulated second\n"
        "  --faults SPEC            inject sensor faults into the published streams (default\n"
        "                           none); seeded by --seed:\n"

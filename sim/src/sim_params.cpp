@@ -39,6 +39,7 @@ void forEachField(const SimParams& p, V& v) {
   v("physics.hard_contact_damping_n_s_m", ph.hard_contact_damping_n_s_m);
   v("physics.pad_friction", ph.pad_friction);
   v("physics.table_friction", ph.table_friction);
+  if (ph.pad_patch_radius_m > 0.0) v("physics.pad_patch_radius_m", ph.pad_patch_radius_m);
   // Hashed only when on, so the default sim keeps the hash its results were filed with.
   if (ph.weld_still_hand) v("physics.weld_still_hand", ph.weld_still_hand);
 
@@ -125,7 +126,7 @@ void forEachField(const SimParams& p, V& v) {
 // listed above (LP64 / AArch64 layout: doubles and int64 8-byte aligned, int 4 bytes). Other ABIs
 // skip the check rather than give false alarms.
 #if defined(__x86_64__) || defined(__aarch64__)
-static_assert(sizeof(PhysicsParams) == 16 * 8,  // 15 fields + a bool, padded
+static_assert(sizeof(PhysicsParams) == 17 * 8,  // 16 fields + a bool, padded
               "PhysicsParams changed: update forEachField");
 static_assert(sizeof(HandGeometry) == 18 * 8, "HandGeometry changed: update forEachField");
 static_assert(sizeof(HandParams) == sizeof(HandGeometry) + 21 * 8,
@@ -276,6 +277,7 @@ std::string SimParams::validate() const {
   c.positive("physics.hard_contact_damping_n_s_m", ph.hard_contact_damping_n_s_m);
   c.inRange("physics.pad_friction", ph.pad_friction, 0.0, 10.0);
   c.inRange("physics.table_friction", ph.table_friction, 0.0, 10.0);
+  c.inRange("physics.pad_patch_radius_m", ph.pad_patch_radius_m, 0.0, 0.05);
 
   const HandGeometry& g = hand.geometry;
   c.inRangeOpenLow("hand.geometry.palm_size_x_m", g.palm_size_x_m, 0.0, 1.0);

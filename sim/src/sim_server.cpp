@@ -223,6 +223,7 @@ struct SimServer::Impl {
     SimParams p = params;
     p.sensors.noise = options.noise;
     p.physics.weld_still_hand = options.weld;
+    p.physics.pad_patch_radius_m = options.pad_patch_m;
     world = std::make_unique<SimWorld>(p, options.seed);
     world->resetDefault(*object, options.seed);
     if (!options.faults.empty()) {

@@ -307,13 +307,47 @@ void SimWorld::Impl::handlePair(dGeomID a, dGeomID b) {
     mu = std::min(ph.pad_friction, ph.table_friction);
 
   std::vector<dContactGeom>& cg = contact_buffer;
-  const int n = dCollide(a, b, static_cast<int>(cg.size()), cg.data(), sizeof(dContactGeom));
+  int n = dCollide(a, b, static_cast<int>(cg.size()), cg.data(), sizeof(dContactGeom));
+  // A convex fingertip on a face: one contact per pad and object (PhysicsParams::
+  // pad_patch_radius_m), at the depth-weighted centre of the pad box's contacts, along their
+  // mean normal, as deep as the deepest.
+  const double patch_m = ph.pad_patch_radius_m;
+  const bool pad_object =
+      object_involved && (ka == GeomKind::kHandPad || kb == GeomKind::kHandPad);
+  if (patch_m > 0.0 && pad_object && n > 1) {
+    dContactGeom m = cg[0];
+    Eigen::Vector3d pos = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
+    double weight = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double w = std::max(cg[i].depth, 1e-9);
+      pos += w * Eigen::Vector3d(cg[i].pos[0], cg[i].pos[1], cg[i].pos[2]);
+      normal += Eigen::Vector3d(cg[i].normal[0], cg[i].normal[1], cg[i].normal[2]);
+      weight += w;
+      m.depth = std::max(m.depth, cg[i].depth);
+    }
+    pos /= weight;
+    for (int k = 0; k < 3; ++k) m.pos[k] = pos[k];
+    if (normal.norm() > 0.0) {
+      normal.normalize();
+      for (int k = 0; k < 3; ++k) m.normal[k] = normal[k];
+    }
+    cg[0] = m;
+    n = 1;
+  }
   for (int i = 0; i < n; ++i) {
     PendingContact p{};
     p.contact.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
     p.contact.surface.mu = mu;
     p.contact.surface.soft_erp = erp;
     p.contact.surface.soft_cfm = cfm;
+    if (patch_m > 0.0 && pad_object) {
+      // Spinning friction of a Hertzian circular patch: torque up to (3 pi / 16) mu a N
+      // (Johnson, Contact Mechanics, 1985, Sec. 7.4); no rolling resistance.
+      p.contact.surface.mode |= dContactRolling;
+      p.contact.surface.rho = 0.0;
+      p.contact.surface.rho2 = 0.0;
+      p.contact.surface.rhoN = mu * 3.0 * M_PI / 16.0 * patch_m;
+    }
     p.contact.geom = cg[i];
     p.a = a;
     p.b = b;

@@ -74,6 +74,7 @@ TEST(SimOptions, EachOptionInBothForms) {
     EXPECT_EQ(parseOk(opt("--seed", "18446744073709551615")).seed, 18446744073709551615ULL);
     EXPECT_DOUBLE_EQ(parseOk(opt("--duration", "12.5")).duration_s, 12.5);
     EXPECT_DOUBLE_EQ(parseOk(opt("--duration", "0")).duration_s, 0.0);
+    EXPECT_DOUBLE_EQ(parseOk(opt("--pad-patch", "0.005")).pad_patch_m, 0.005);
   }
 }
 
@@ -124,6 +125,10 @@ TEST(SimOptions, BadInputNamesTheOption) {
   EXPECT_TRUE(contains(parseErr({"--lockstep=yes"}), "--lockstep"));
   EXPECT_TRUE(contains(parseErr({"-x"}), "'-x'"));
   EXPECT_TRUE(contains(parseErr({"box1"}), "'box1'"));
+  EXPECT_EQ(parseErr({"--pad-patch", "0.1"}),
+            "--pad-patch: expected a contact patch radius in [0, 0.05] m, got '0.1'");
+  EXPECT_TRUE(contains(parseErr({"--pad-patch", "-0.001"}), "--pad-patch"));
+  EXPECT_TRUE(contains(parseErr({"--pad-patch"}), "--pad-patch"));
 }
 
 TEST(SimOptions, FailedParseLeavesOutputUntouched) {
@@ -222,6 +227,10 @@ TEST(SimParams, BrokenFieldsAreNamed) {
   EXPECT_TRUE(contains(p.validate(), "sensors.tactile_rows")) << p.validate();
 
   p = SimParams{};
+  p.physics.pad_patch_radius_m = 0.06;
+  EXPECT_TRUE(contains(p.validate(), "physics.pad_patch_radius_m")) << p.validate();
+
+  p = SimParams{};
   p.hand.torqueswitch_breakaway_nm = 2.0 * p.hand.finger_max_torque_nm;
   EXPECT_TRUE(contains(p.validate(), "hand.torqueswitch_breakaway_nm")) << p.validate();
 }
@@ -247,6 +256,11 @@ TEST(SimParams, HashStableAndSensitive) {
 
   p = SimParams{};
   p.sensors.noise = false;
+  EXPECT_NE(p.hash(), base);
+
+  // Off (0, the default) it is not hashed, so results filed before it keep their hash.
+  p = SimParams{};
+  p.physics.pad_patch_radius_m = 0.005;
   EXPECT_NE(p.hash(), base);
 
   p = SimParams{};

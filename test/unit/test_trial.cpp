@@ -210,6 +210,26 @@ TEST(TrialRunner, SeedsAndCsvAreDeterministic) {
             0u);
 }
 
+TEST(TrialRunner, APadPatchTwistsLessThanTheFlatPad) {
+  // box1 (270 mm long) grasped 40 % of its length off centre: its weight turns it about the
+  // closing axis with 0.27 N m. The flat pad boxes hold it (up to 4 contacts each, a rigid
+  // patch the size of the pad); one contact per pad with a 5 mm patch's spinning friction
+  // does not, and the box turns out of the naive grasp (the paper's naive grasps failed there).
+  const uint64_t seed = rgb::trialSeed(1, "box1", "trans40_x", rgp::ControllerType::kNaive, 0);
+  for (double patch_m : {0.0, 0.005}) {
+    rgb::RunnerConfig config;
+    config.sim_params.physics.pad_patch_radius_m = patch_m;
+    const auto setup = rgs::makeTrial(catalog().get("box1"), condition("trans40_x"),
+                                      rgp::ControllerType::kNaive, seed,
+                                      config.sim_params.hand.geometry);
+    const rgb::TrialResult r = rgb::runTrial(setup, 0, config);
+    EXPECT_EQ(r.success, patch_m == 0.0) << "patch " << patch_m << ": " << r.message;
+    EXPECT_EQ(r.outcome, rgp::Outcome::kSucceeded) << "patch " << patch_m << ": the naive "
+                                                   << "controller lifts either way";
+    EXPECT_EQ(r.sim_params_hash, config.sim_params.hash());
+  }
+}
+
 TEST(TrialRunner, NaiveGraspsBox2InTheOptimalCondition) {
   const uint64_t seed = rgb::trialSeed(1, "box2", "optimal", rgp::ControllerType::kNaive, 0);
   const rgb::RunnerConfig config;
