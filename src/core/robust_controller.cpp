@@ -1252,7 +1252,11 @@ void RobustController::tickForceAdapt(double t) {
   // A finger over its limit: the worm gears hold whatever the others pushed in, so a lower
   // torque limit alone unloads nothing. Lower every finger's torque in proportion, open all a
   // little and close again, and look once more.
-  if (all_done && worst > 1.0 + cfg_.force_relief_tolerance && reliefs_ < cfg_.max_force_reliefs) {
+  // A reading past every physical force (a garbled strain gauge: 1e308 N) is no reason to
+  // unload: divided by it a torque limit would round to 0, which the hand takes as its maximum.
+  constexpr double kImplausibleRatio = 100.0;
+  if (all_done && worst > 1.0 + cfg_.force_relief_tolerance && worst < kImplausibleRatio &&
+      reliefs_ < cfg_.max_force_reliefs) {
     ++reliefs_;
     ++status_.counters.force_reliefs;
     for (int f = 0; f < kNumFingers; ++f) {

@@ -2069,3 +2069,24 @@ TEST(RobustForceAdapt, AFingerOverItsLimitReopensEveryFingerAndClosesAtLowerTorq
   // And then F3 is within its limit: the lift starts without a second relief.
   EXPECT_LE(st.fingertip_force_n[rgp::kF3], 10.0 * (1.0 + cfg.force_relief_tolerance));
 }
+
+TEST(RobustForceAdapt, AnImplausibleReadingIsNoReliefAndNeverAZeroTorqueLimit) {
+  // F3's strain gauge garbled in force adaptation (a huge and an infinite torque): dividing the
+  // torque limits by such a ratio would give 0, the hand's maximum. No relief, no such limit.
+  for (double garbage : {1e300, std::numeric_limits<double>::infinity()}) {
+    Harness h(happyScenario());
+    h.in_filter = [&](SensorInputs& in) {
+      if (in.hand && h.ctrl.phase() == Phase::kForceAdapt)
+        in.hand->fingers[rgp::kF3].strain_torque_nm = garbage;
+    };
+    ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "");
+    h.runToEnd();
+    EXPECT_EQ(h.ctrl.status().counters.force_reliefs, 0) << garbage;
+    for (const HandEvent& e : h.hands)
+      for (int f = 0; f < 3; ++f) {
+        if (e.cmd.finger_mode[f] == HandCommand::FingerMode::kHold) continue;
+        EXPECT_TRUE(std::isfinite(e.cmd.finger_torque_limit_nm[f])) << garbage;
+        EXPECT_GT(e.cmd.finger_torque_limit_nm[f], 1e-6) << garbage << " finger " << f;
+      }
+  }
+}
