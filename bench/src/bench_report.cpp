@@ -628,8 +628,9 @@ std::string renderReport(const TrialsCsv& csv, const ReportInfo& info, const Pap
       if (sustained.empty()) continue;
       auto spread = [](std::vector<double> v) {
         std::sort(v.begin(), v.end());
-        return fixed(median(v), 1) + " / " + fixed(v[(v.size() * 9) / 10], 1) + " / " +
-               fixed(v.back(), 1);
+        // Nearest rank: the smallest value with at least 90 % of the trials at or below it.
+        const std::size_t p90 = (v.size() * 9 + 9) / 10 - 1;
+        return fixed(median(v), 1) + " / " + fixed(v[p90], 1) + " / " + fixed(v.back(), 1);
       };
       const int n = static_cast<int>(sustained.size());
       rows << "| " << ctl << " | " << n << " | " << spread(step) << " | " << spread(sustained)

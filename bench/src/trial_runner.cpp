@@ -137,23 +137,18 @@ TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const Runner
     // Ground truth, for judging only: never passed to the controller.
     const std::size_t window = static_cast<std::size_t>(std::max(
         1l, std::lround(kSustainedForceWindowS / config.sim_params.physics.step_s)));
-    std::array<std::vector<double>, kNumFingers> recent;  // the last `window` steps, a ring
-    std::array<double, kNumFingers> recent_sum{};
-    std::size_t observed = 0;
-    for (auto& v : recent) v.assign(window, 0.0);
+    std::array<WindowPeak, kNumFingers> sustained{WindowPeak(window), WindowPeak(window),
+                                                  WindowPeak(window)};
+    // Once per physics step (the averages count steps).
     auto observe = [&](double t) {
       const sim::GroundTruth g = world.groundTruth();
       const double z = g.world_T_object.position_m.z();
       if (r.time_to_lift_s < 0.0 && z >= lifted_z) r.time_to_lift_s = t;
-      const std::size_t slot = observed++ % window;
       for (int f = 0; f < kNumFingers; ++f) {
         const double force = g.true_fingertip_force_n[f];
-        r.max_true_force_n = std::max(r.max_true_force_n, force);
-        recent_sum[f] += force - recent[f][slot];
-        recent[f][slot] = force;
-        if (observed >= window)
-          r.max_sustained_true_force_n =
-              std::max(r.max_sustained_true_force_n, recent_sum[f] / window);
+        if (std::isfinite(force)) r.max_true_force_n = std::max(r.max_true_force_n, force);
+        sustained[f].add(force);
+        r.max_sustained_true_force_n = std::max(r.max_sustained_true_force_n, sustained[f].peak());
       }
       return z;
     };
@@ -271,7 +266,8 @@ TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const Runner
       bool held = true;
       const int steps =
           static_cast<int>(std::lround(config.hold_s / config.sim_params.physics.step_s));
-      double z = observe(world.timeS());
+      // The last step was observed in the loop; only its height is needed here.
+      double z = world.groundTruth().world_T_object.position_m.z();
       held = z >= lifted_z;
       for (int i = 0; i < steps; ++i) {
         const sim::StepOutput s = world.step();

@@ -3,10 +3,13 @@
 // result: the controller never sees it, the runner uses it only to judge the trial.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "robust_grasp_primitive/core/grasp_controller.h"
 #include "robust_grasp_primitive/sim/faults.h"
@@ -46,6 +49,27 @@ struct RunnerConfig {
 /// The window of TrialResult::max_sustained_true_force_n.
 constexpr double kSustainedForceWindowS = 0.01;
 
+/// The largest mean of `window` consecutive samples added: -1 until `window` have come. A
+/// non-finite sample counts as 0 (it cannot poison the sum).
+class WindowPeak {
+ public:
+  explicit WindowPeak(std::size_t window) : ring_(std::max<std::size_t>(1, window), 0.0) {}
+  void add(double v) {
+    if (!std::isfinite(v)) v = 0.0;
+    double& slot = ring_[count_++ % ring_.size()];
+    sum_ += v - slot;
+    slot = v;
+    if (count_ >= ring_.size()) peak_ = std::max(peak_, sum_ / static_cast<double>(ring_.size()));
+  }
+  double peak() const { return peak_; }
+
+ private:
+  std::vector<double> ring_;
+  double sum_ = 0.0;
+  std::size_t count_ = 0;
+  double peak_ = -1.0;
+};
+
 /// One row of trials.csv.
 struct TrialResult {
   std::string object;
@@ -61,10 +85,11 @@ struct TrialResult {
   GraspCounters counters;
   double goal_force_n = 0.0;            ///< the goal's max_finger_force
   double peak_commanded_force_n = 0.0;  ///< from the torque limits actually sent to the hand
-  double max_true_force_n = 0.0;        ///< largest true fingertip normal force in one step
+  /// Largest true fingertip normal force in one step (-1: not observed, e.g. no trial ran).
+  double max_true_force_n = -1.0;
   /// Largest true fingertip normal force averaged over kSustainedForceWindowS: what the
   /// finger pressed with, without the one-step spikes of the contact solver (docs/results).
-  double max_sustained_true_force_n = 0.0;
+  double max_sustained_true_force_n = -1.0;
   uint64_t sim_params_hash = 0;
 };
 

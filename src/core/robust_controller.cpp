@@ -1220,11 +1220,16 @@ void RobustController::tickForceAdapt(double t) {
   if (t - last_force_step_s_ < cfg_.force_step_period_s) return;
   last_force_step_s_ = t;
   // The fingers press on one object: raising one finger's torque raises what the others feel.
-  // So every finger stops once any has reached its share of the goal's force.
+  // So every finger stops once any has reached its share of the goal's force. A reading past
+  // anything the hand can press (a garbled strain gauge: 1e308 N) is left out of both this
+  // and the relief: divided by it a torque limit would round to 0, the hand's maximum.
+  const double plausible_n = 10.0 * cfg_.hand_max_fingertip_force_n;
   bool any_reached = false;
   double worst = 0.0;  // the largest measured force over its limit
   for (int f = 0; f < kNumFingers; ++f) {
-    const double ratio = fingers_[f].force_n / fingerForceLimit(f);
+    const double force = fingers_[f].force_n;
+    if (!(force <= plausible_n)) continue;  // also NaN
+    const double ratio = force / fingerForceLimit(f);
     any_reached = any_reached || ratio >= cfg_.force_reached_fraction;
     worst = std::max(worst, ratio);
   }
@@ -1252,15 +1257,14 @@ void RobustController::tickForceAdapt(double t) {
   // A finger over its limit: the worm gears hold whatever the others pushed in, so a lower
   // torque limit alone unloads nothing. Lower every finger's torque in proportion, open all a
   // little and close again, and look once more.
-  // A reading past every physical force (a garbled strain gauge: 1e308 N) is no reason to
-  // unload: divided by it a torque limit would round to 0, which the hand takes as its maximum.
-  constexpr double kImplausibleRatio = 100.0;
-  if (all_done && worst > 1.0 + cfg_.force_relief_tolerance && worst < kImplausibleRatio &&
-      reliefs_ < cfg_.max_force_reliefs) {
+  if (all_done && worst > 1.0 + cfg_.force_relief_tolerance && reliefs_ < cfg_.max_force_reliefs) {
     ++reliefs_;
     ++status_.counters.force_reliefs;
     for (int f = 0; f < kNumFingers; ++f) {
-      torque_cmd_[f] /= worst;
+      // Never 0 (the hand's maximum), however far over the finger is.
+      torque_cmd_[f] = std::max(torque_cmd_[f] / worst, 1e-6);
+      // The motor opens force_relief_open_rad (proximal units; a broken-away finger's distal
+      // link turns distal_drive_ratio times that).
       c.finger_position_rad[f] =
           std::clamp(motorPositionRad(f) - cfg_.force_relief_open_rad, g.proximal_min_rad,
                      g.proximal_max_rad);

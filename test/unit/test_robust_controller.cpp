@@ -2073,15 +2073,26 @@ TEST(RobustForceAdapt, AFingerOverItsLimitReopensEveryFingerAndClosesAtLowerTorq
 TEST(RobustForceAdapt, AnImplausibleReadingIsNoReliefAndNeverAZeroTorqueLimit) {
   // F3's strain gauge garbled in force adaptation (a huge and an infinite torque): dividing the
   // torque limits by such a ratio would give 0, the hand's maximum. No relief, no such limit.
+  // Nor does it count as F3 having reached its force: F1 and F2 (reading 2.5 N of their 5 N
+  // after a light close) still ramp.
+  RobustConfig cfg;
+  cfg.close_torque_nm = 0.1;
   for (double garbage : {1e300, std::numeric_limits<double>::infinity()}) {
-    Harness h(happyScenario());
+    Harness h(happyScenario(), cfg);
+    const double lever = h.robot.contactLever();
     h.in_filter = [&](SensorInputs& in) {
-      if (in.hand && h.ctrl.phase() == Phase::kForceAdapt)
-        in.hand->fingers[rgp::kF3].strain_torque_nm = garbage;
+      if (!in.hand || h.ctrl.phase() != Phase::kForceAdapt) return;
+      in.hand->fingers[rgp::kF3].strain_torque_nm = garbage;
+      for (int f : {rgp::kF1, rgp::kF2}) in.hand->fingers[f].strain_torque_nm = 0.01 + 2.5 * lever;
     };
     ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "");
     h.runToEnd();
     EXPECT_EQ(h.ctrl.status().counters.force_reliefs, 0) << garbage;
+    for (int f : {rgp::kF1, rgp::kF2}) {
+      const std::vector<double> v = forceAdaptTorques(h, f);
+      ASSERT_GE(v.size(), 2u);
+      EXPECT_GT(*std::max_element(v.begin(), v.end()), v.front() + 0.01) << garbage << " " << f;
+    }
     for (const HandEvent& e : h.hands)
       for (int f = 0; f < 3; ++f) {
         if (e.cmd.finger_mode[f] == HandCommand::FingerMode::kHold) continue;

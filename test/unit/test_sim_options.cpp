@@ -258,7 +258,9 @@ TEST(SimParams, HashStableAndSensitive) {
   p.sensors.noise = false;
   EXPECT_NE(p.hash(), base);
 
-  // Off (0, the default) it is not hashed, so results filed before it keep their hash.
+  // Off (0, the default) it is not hashed, so results filed before it keep their hash (the one
+  // docs/results/paper was made with).
+  EXPECT_EQ(SimParams{}.hash(), 0xbe5de716dd51855eull);
   p = SimParams{};
   p.physics.pad_patch_radius_m = 0.005;
   EXPECT_NE(p.hash(), base);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <string>
 #include <vector>
@@ -208,6 +209,29 @@ TEST(TrialRunner, SeedsAndCsvAreDeterministic) {
                          "sim_time_s,",
                          0),
             0u);
+}
+
+TEST(TrialRunner, WindowPeakIsTheLargestMeanOfAFullWindow) {
+  rgb::WindowPeak w(3);
+  w.add(9.0);
+  w.add(0.0);
+  EXPECT_EQ(w.peak(), -1.0) << "no full window yet";
+  w.add(0.0);
+  EXPECT_DOUBLE_EQ(w.peak(), 3.0);  // (9 + 0 + 0) / 3
+  w.add(3.0);
+  w.add(3.0);
+  w.add(3.0);
+  EXPECT_DOUBLE_EQ(w.peak(), 3.0);  // (3 + 3 + 3) / 3 ties it
+  w.add(12.0);
+  EXPECT_DOUBLE_EQ(w.peak(), 6.0);  // (3 + 3 + 12) / 3
+  // A one-step spike moves the mean by a third of itself; a non-finite sample counts as 0 and
+  // does not stop later windows from counting.
+  w.add(std::numeric_limits<double>::infinity());
+  w.add(std::numeric_limits<double>::quiet_NaN());
+  w.add(30.0);
+  w.add(30.0);
+  w.add(30.0);
+  EXPECT_DOUBLE_EQ(w.peak(), 30.0);
 }
 
 TEST(TrialRunner, APadPatchTwistsLessThanTheFlatPad) {

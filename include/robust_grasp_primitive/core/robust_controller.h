@@ -123,8 +123,9 @@ struct RobustConfig {
   double force_step_period_s = 0.04;
   double force_reached_fraction = 0.9;
   /// After the ramp, a finger whose measured force is more than this fraction over its limit
-  /// makes every finger open force_relief_open_rad and close again at its torque divided by
-  /// that finger's force over its limit; at most max_force_reliefs times.
+  /// makes every finger's motor open force_relief_open_rad (proximal units) and close again at
+  /// its torque divided by that finger's force over its limit; at most max_force_reliefs times
+  /// in one force adaptation. Readings above 10 x hand_max_fingertip_force_n are ignored.
   double force_relief_tolerance = 0.1;
   double force_relief_open_rad = 1.0 * M_PI / 180.0;
   double force_relief_open_s = 0.3;    ///< longest wait for the fingers to open
