@@ -142,9 +142,8 @@ struct RosTrialRunner::Impl {
 
   TrialResult run(const sim::TrialSetup& setup, int trial_index) {
     TrialResult r = namedResult(setup, trial_index);
-    r.max_true_force_n = -1.0;  // not observable over ROS
-    r.max_sustained_true_force_n = -1.0;
-    r.sim_params_hash = 0;      // the running sim's parameters are not published
+    // Not observable over ROS: the true forces keep their -1, the hash stays 0 (the running
+    // sim's parameters are not published).
     std::string why;
     const auto fail = [&r](const std::string& message) {
       r.message = "transport ros: " + message;

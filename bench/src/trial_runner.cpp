@@ -135,8 +135,8 @@ TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const Runner
     int refused = 0;
 
     // Ground truth, for judging only: never passed to the controller.
-    const std::size_t window = static_cast<std::size_t>(std::max(
-        1l, std::lround(kSustainedForceWindowS / config.sim_params.physics.step_s)));
+    const auto window = static_cast<std::size_t>(
+        std::lround(kSustainedForceWindowS / config.sim_params.physics.step_s));
     std::array<WindowPeak, kNumFingers> sustained{WindowPeak(window), WindowPeak(window),
                                                   WindowPeak(window)};
     // Once per physics step (the averages count steps).
@@ -295,7 +295,8 @@ std::string csvHeader() {
   return "object,condition,controller,trial,seed,success,outcome,time_to_lift_s,sim_time_s,"
          "y_corrections,z_corrections,parallel_retries,centring_moves,regrasps,"
          "reflex_object_lost,reflex_adduction,reflex_finger_missed,table_retreats,sensor_holds,"
-         "force_reliefs,goal_force_n,peak_commanded_force_n,max_true_force_n,max_sustained_true_force_n,sim_params_hash";
+         "force_reliefs,goal_force_n,peak_commanded_force_n,max_true_force_n,"
+         "max_sustained_true_force_n,sim_params_hash";
 }
 
 std::string csvRow(const TrialResult& r) {
@@ -309,8 +310,8 @@ std::string csvRow(const TrialResult& r) {
                 c.y_alignment_corrections, c.z_alignment_corrections, c.parallel_face_retries,
                 c.centring_moves, c.regrasps, c.reflex_object_lost, c.reflex_adduction,
                 c.reflex_finger_missed, c.table_retreats, c.sensor_holds, c.force_reliefs,
-                r.goal_force_n, r.peak_commanded_force_n, r.max_true_force_n, r.max_sustained_true_force_n,
-                r.sim_params_hash);
+                r.goal_force_n, r.peak_commanded_force_n, r.max_true_force_n,
+                r.max_sustained_true_force_n, r.sim_params_hash);
   return buf;
 }
 

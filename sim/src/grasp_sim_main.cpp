@@ -87,12 +87,9 @@ int main(int argc, char** argv) {
   }
 
   try {
-    rgs::SimParams params;
-    // The server applies the same override; hashing it here makes the printed hash describe
+    // The server applies the same overrides; hashing them here makes the printed hash describe
     // the parameters actually in force.
-    params.sensors.noise = options.noise;
-    params.physics.weld_still_hand = options.weld;
-    params.physics.pad_patch_radius_m = options.pad_patch_m;
+    const rgs::SimParams params = rgs::withOptions(rgs::SimParams{}, options);
 
     rgs::SimServer server(options, params);
     g_stop_flag = &server.stopFlag();

@@ -269,5 +269,12 @@ std::string simUsage() {
   return u.str();
 }
 
+SimParams withOptions(SimParams params, const SimOptions& options) {
+  params.sensors.noise = options.noise;
+  params.physics.weld_still_hand = options.weld;
+  params.physics.pad_patch_radius_m = options.pad_patch_m;
+  return params;
+}
+
 }  // namespace sim
 }  // namespace robust_grasp_primitive

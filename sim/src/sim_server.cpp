@@ -220,10 +220,7 @@ struct SimServer::Impl {
       throw ConfigError("lockstep period must be > 0 and its timeout >= 0");
     }
 
-    SimParams p = params;
-    p.sensors.noise = options.noise;
-    p.physics.weld_still_hand = options.weld;
-    p.physics.pad_patch_radius_m = options.pad_patch_m;
+    const SimParams p = withOptions(params, options);
     world = std::make_unique<SimWorld>(p, options.seed);
     world->resetDefault(*object, options.seed);
     if (!options.faults.empty()) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "robust_grasp_primitive/sim/faults.h"
+#include "robust_grasp_primitive/sim/sim_params.h"
 
 namespace robust_grasp_primitive {
 namespace sim {
@@ -35,6 +36,9 @@ struct SimOptions {
 /// ignored. Returns an empty string on success, else one line saying which option is wrong.
 std::string parseSimOptions(const std::vector<std::string>& args, SimOptions* out);
 std::string simUsage();
+
+/// `params` with what the options override in them: --no-noise, --no-weld, --pad-patch.
+SimParams withOptions(SimParams params, const SimOptions& options);
 
 }  // namespace sim
 }  // namespace robust_grasp_primitive
