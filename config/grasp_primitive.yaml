@@ -63,7 +63,7 @@ robust:
   centre_tolerance_m: 0.008
   force_step_nm: 0.05
   force_step_period_s: 0.04
-  force_reached_fraction: 0.9
+  force_reached_fraction: 0.8
   force_relief_tolerance: 0.1
   force_relief_open_rad: 0.017453292519943295
   force_relief_open_s: 0.3
@@ -90,6 +90,7 @@ robust:
   max_parallel_retries: 3
   max_centring_moves: 2
   max_reflexes: 4
+  max_lift_retries: 1
   align_about_x: true
 naive:
   hand_max_fingertip_force_n: 15.0

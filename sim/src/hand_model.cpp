@@ -364,8 +364,12 @@ void HandModel::fingerPreStep(int f) {
     const double v = ramp(clamp(params_.finger_position_gain_1_s * (target - qp), -speed, speed));
     servo(proximal_joint_[f], qp, qp, v, speed, 0.0, torque_limit);
     // Engaged clutch: the distal link is geared to the proximal one (rigid within the motor's
-    // hold torque), so a load on the fingertip also loads the proximal drive.
-    servo(distal_joint_[f], qd, coupling * qp, coupling * v, 4.0 * speed,
+    // hold torque), so a load on the fingertip also loads the proximal drive. It follows the
+    // proximal link's own motion, not the commanded one: with the proximal link stopped by a
+    // load, a distal link driven at the commanded speed (and the hold torque) would go on
+    // squeezing whatever it touches until the stall is detected (30 ms; measured on cylinder4:
+    // 17-21 N at a 15 N limit), which one motor behind one coupling cannot do.
+    servo(distal_joint_[f], qd, coupling * qp, coupling * proximalVelocityRadS(f), 4.0 * speed,
           params_.finger_position_gain_1_s * 2.0, hold);
   } else {
     const double ratio = params_.distal_gear_ratio;

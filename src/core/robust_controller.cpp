@@ -114,7 +114,8 @@ std::string RobustConfig::validate() const {
                                                 {"max_parallel_retries", max_parallel_retries},
                                                 {"max_centring_moves", max_centring_moves},
                                                 {"max_reflexes", max_reflexes},
-                                                {"max_force_reliefs", max_force_reliefs}};
+                                                {"max_force_reliefs", max_force_reliefs},
+                                                {"max_lift_retries", max_lift_retries}};
   for (const auto& [name, v] : counts)
     if (v < 0 || v > 100) return std::string(name) + ": must be in [0, 100] (got " + num(v) + ")";
   if (close_torque_nm > hand_max_torque_nm)
@@ -171,6 +172,7 @@ RobustController::transitions() {
       {P::kRegrasp, P::kClose},       {P::kRegrasp, P::kTare},  // after a lateral move the hand
                                                                 // probes again
       {P::kForceAdapt, P::kLift},     {P::kLift, P::kEvaluate},
+      {P::kLift, P::kRegrasp},        {P::kEvaluate, P::kRegrasp},  // a failed lift: again
   };
   return table;
 }
@@ -238,6 +240,7 @@ std::string RobustController::start(const GraspGoal& goal, double time_s) {
   motion_ = PalmMotion::hold(commanded_, time_s);
   strain_tared_ = false;
   reflexes_ = 0;
+  lift_retries_ = 0;
   z_done_ = parallel_done_ = parallel_pending_ = centring_done_ = false;
   z_last_psi_ = z_turned_rad_ = 0.0;
   last_missed_step_m_ = 0.0;
@@ -635,7 +638,8 @@ void RobustController::checkReflexes(double t) {
     }
     if (lost_since_s_ >= 0.0 && t - lost_since_s_ >= cfg_.lost_confirm_s) {
       ++status_.counters.reflex_object_lost;
-      finish(Outcome::kObjectLost, "object lost while lifting: no finger in contact", t);
+      if (!retryAfterLift(t))
+        finish(Outcome::kObjectLost, "object lost while lifting: no finger in contact", t);
     }
   }
 }
@@ -1013,6 +1017,26 @@ void RobustController::startRegrasp(RegraspReason why, const Pose& reposition, d
   ++status_.counters.regrasps;
 }
 
+bool RobustController::retryAfterLift(double t) {
+  if (lift_retries_ >= cfg_.max_lift_retries) return false;
+  ++lift_retries_;
+  // The object fell or stayed behind, wherever it is now: every correction starts afresh
+  // (the spherical preshape an adduction chose stays; it has no Z alignment).
+  z_done_ = preshape_ == Preshape::kSpherical;
+  parallel_done_ = parallel_pending_ = centring_done_ = false;
+  z_last_psi_ = z_turned_rad_ = 0.0;
+  last_missed_step_m_ = 0.0;
+  last_missed_dir_.setZero();
+  axis_direction_ = {0, 0};
+  axis_done_ = {false, false};
+  align_axis_ = 0;
+  reflexes_ = 0;
+  retreat_total_m_ = 0.0;
+  first_width_m_ = 0.0;
+  startRegrasp(RegraspReason::kLiftFailed, goal_.start_pose, t);
+  return true;
+}
+
 void RobustController::afterClose(double t) {
   updateFingerViews();
   int contacts = 0;
@@ -1138,7 +1162,8 @@ void RobustController::tickRegrasp(double t) {
   enum { kOpen = 0, kOpening, kMove, kSpread };
   const bool far_move = regrasp_reason_ == RegraspReason::kFingerMissed ||
                         regrasp_reason_ == RegraspReason::kObjectLost ||
-                        regrasp_reason_ == RegraspReason::kAdduction;
+                        regrasp_reason_ == RegraspReason::kAdduction ||
+                        regrasp_reason_ == RegraspReason::kLiftFailed;
   switch (sub_) {
     case kOpen: {
       // "Opens a little" for corrections; fully for the reflexes that move the hand away.
@@ -1173,14 +1198,18 @@ void RobustController::tickRegrasp(double t) {
         open = open && hand_.fingers[f].proximal_rad <= hand_cmd_.finger_position_rad[f] + 2.0 * kDeg;
       open = open && std::abs(hand_.spread_rad - preshape_spread_rad_) < 2.0 * kDeg;
       if (!open && t - sub_start_s_ < 2.0) return;
-      moveTo(regrasp_target_, t, cfg_.approach_speed_m_s);
+      // Back to the start pose after a failed lift: through free space, at the transfer speed.
+      moveTo(regrasp_target_, t,
+             regrasp_reason_ == RegraspReason::kLiftFailed ? cfg_.transfer_speed_m_s
+                                                           : cfg_.approach_speed_m_s);
       sub_ = kMove;
       return;
     }
     case kMove:
       if (!motion_.finished(t)) return;
       commanded_ = regrasp_target_;
-      if (regrasp_reason_ == RegraspReason::kFingerMissed) {
+      if (regrasp_reason_ == RegraspReason::kFingerMissed ||
+          regrasp_reason_ == RegraspReason::kLiftFailed) {
         enter(Phase::kTare, t);  // probe down again from the new place
         return;
       }
@@ -1189,8 +1218,41 @@ void RobustController::tickRegrasp(double t) {
   }
 }
 
+void RobustController::startRelief(double worst, double t) {
+  const HandGeometry& g = cfg_.geometry;
+  ++reliefs_;
+  ++status_.counters.force_reliefs;
+  HandCommand c = hand_cmd_;
+  c.spread_mode = HandCommand::SpreadMode::kHold;
+  for (int f = 0; f < kNumFingers; ++f) {
+    // Never 0 (the hand's maximum), however far over the finger is.
+    torque_cmd_[f] = std::max(torque_cmd_[f] / worst, 1e-6);
+    c.finger_mode[f] = HandCommand::FingerMode::kPosition;  // at the torque it had
+    // The motor opens force_relief_open_rad (proximal units; a broken-away finger's distal
+    // link turns distal_drive_ratio times that).
+    c.finger_position_rad[f] = std::clamp(motorPositionRad(f) - cfg_.force_relief_open_rad,
+                                          g.proximal_min_rad, g.proximal_max_rad);
+  }
+  hand_cmd_ = c;
+  hand_cmd_dirty_ = true;
+  sub_ = kRelieveOpen;
+  sub_start_s_ = t;
+}
+
+double RobustController::worstForceRatio() const {
+  // A reading past anything the hand can press (a garbled strain gauge: 1e308 N) is left out:
+  // divided by it a torque limit would round to 0, the hand's maximum.
+  const double plausible_n = 10.0 * cfg_.hand_max_fingertip_force_n;
+  double worst = 0.0;
+  for (int f = 0; f < kNumFingers; ++f) {
+    const double force = fingers_[f].force_n;
+    if (!(force <= plausible_n)) continue;  // also NaN
+    worst = std::max(worst, force / fingerForceLimit(f));
+  }
+  return worst;
+}
+
 void RobustController::tickForceAdapt(double t) {
-  enum { kStart = 0, kRamp, kRelieveOpen, kRelieveClose };
   const HandGeometry& g = cfg_.geometry;
   if (sub_ == kStart) {
     for (int f = 0; f < kNumFingers; ++f) torque_cmd_[f] = hand_cmd_.finger_torque_limit_nm[f];
@@ -1223,16 +1285,8 @@ void RobustController::tickForceAdapt(double t) {
   // So every finger stops once any has reached its share of the goal's force. A reading past
   // anything the hand can press (a garbled strain gauge: 1e308 N) is left out of both this
   // and the relief: divided by it a torque limit would round to 0, the hand's maximum.
-  const double plausible_n = 10.0 * cfg_.hand_max_fingertip_force_n;
-  bool any_reached = false;
-  double worst = 0.0;  // the largest measured force over its limit
-  for (int f = 0; f < kNumFingers; ++f) {
-    const double force = fingers_[f].force_n;
-    if (!(force <= plausible_n)) continue;  // also NaN
-    const double ratio = force / fingerForceLimit(f);
-    any_reached = any_reached || ratio >= cfg_.force_reached_fraction;
-    worst = std::max(worst, ratio);
-  }
+  const double worst = worstForceRatio();  // the largest measured force over its limit
+  const bool any_reached = worst >= cfg_.force_reached_fraction;
   bool all_done = true;
   HandCommand c = hand_cmd_;
   c.spread_mode = HandCommand::SpreadMode::kHold;
@@ -1258,21 +1312,8 @@ void RobustController::tickForceAdapt(double t) {
   // torque limit alone unloads nothing. Lower every finger's torque in proportion, open all a
   // little and close again, and look once more.
   if (all_done && worst > 1.0 + cfg_.force_relief_tolerance && reliefs_ < cfg_.max_force_reliefs) {
-    ++reliefs_;
-    ++status_.counters.force_reliefs;
-    for (int f = 0; f < kNumFingers; ++f) {
-      // Never 0 (the hand's maximum), however far over the finger is.
-      torque_cmd_[f] = std::max(torque_cmd_[f] / worst, 1e-6);
-      // The motor opens force_relief_open_rad (proximal units; a broken-away finger's distal
-      // link turns distal_drive_ratio times that).
-      c.finger_position_rad[f] =
-          std::clamp(motorPositionRad(f) - cfg_.force_relief_open_rad, g.proximal_min_rad,
-                     g.proximal_max_rad);
-    }
     hand_cmd_ = c;
-    hand_cmd_dirty_ = true;
-    sub_ = kRelieveOpen;
-    sub_start_s_ = t;
+    startRelief(worst, t);
     return;
   }
   hand_cmd_ = c;
@@ -1322,6 +1363,7 @@ void RobustController::tickEvaluate(double t) {
       status_.time_to_lift_s = phase_start_s_ + phase_start_paused_s_ - start_s_;
       carried_up_n_ = carried;
       if (carried < cfg_.min_lifted_weight_n) {
+        if (retryAfterLift(t)) return;
         finish(Outcome::kNotLifted,
                "lift: the wrist carries only " + num(carried) + " N more (need " +
                    num(cfg_.min_lifted_weight_n) + " N)",
@@ -1341,7 +1383,7 @@ void RobustController::tickEvaluate(double t) {
              "lifted: the wrist carries " + num(carried_up_n_) + " N more, " + num(carried) +
                  " N after moving down " + num(cfg_.evaluate_probe_m) + " m",
              t);
-    else
+    else if (!retryAfterLift(t))
       finish(Outcome::kNotLifted,
              "lift: the fingers slid on the object: the wrist carried " + num(carried_up_n_) +
                  " N going up but " + num(carried) + " N after moving down " +

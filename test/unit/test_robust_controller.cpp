@@ -734,6 +734,51 @@ TEST(RobustEvaluate, FingersSlidingOnAnObjectLeftOnTheTableIsNotALift) {
   EXPECT_EQ(st.outcome, Outcome::kNotLifted) << st.message << " | " << join(h.phaseNames());
   EXPECT_NE(st.message.find("slid"), std::string::npos) << st.message;
   EXPECT_FALSE(h.robot.carrying());
+  // The failed lift was tried once more from the start pose (max_lift_retries 1), which slid
+  // again.
+  EXPECT_EQ(h.count(Phase::kLift), 1 + h.ctrl.config().max_lift_retries) << join(h.phaseNames());
+  EXPECT_TRUE(legalHistory(h.ctrl)) << join(h.phaseNames());
+}
+
+TEST(RobustEvaluate, AFailedLiftStartsAgainFromTheStartPoseAndCanSucceed) {
+  Scenario s = happyScenario();
+  s.drag_only_n = 0.65;
+  Harness h(s);
+  // The first lift only drags; by the second the object can be carried (it settled).
+  bool retried = false;
+  h.per_tick.push_back([&](Harness& hh) {
+    if (!retried && hh.count(Phase::kLift) == 1 && hh.ctrl.phase() == Phase::kRegrasp) {
+      retried = true;
+      hh.robot.scenario().drag_only_n = 0.0;
+    }
+  });
+  ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "");
+  ASSERT_TRUE(h.runToEnd(120.0));
+  const auto& st = h.ctrl.status();
+  EXPECT_TRUE(retried) << join(h.phaseNames());
+  EXPECT_EQ(st.outcome, Outcome::kSucceeded) << st.message << " | " << join(h.phaseNames());
+  EXPECT_TRUE(h.robot.carrying());
+  EXPECT_EQ(h.count(Phase::kLift), 2);
+  // Every step again: a tare and an approach from the start pose, where the regrasp went.
+  EXPECT_EQ(h.count(Phase::kTare), 2) << join(h.phaseNames());
+  EXPECT_EQ(h.count(Phase::kApproach), 2) << join(h.phaseNames());
+  const Pose at_tare = h.entries(Phase::kTare).back().commanded;
+  EXPECT_NEAR((at_tare.position_m - h.goal.start_pose.position_m).norm(), 0.0, 1e-6);
+  EXPECT_GE(st.counters.regrasps, 1);
+  EXPECT_TRUE(legalHistory(h.ctrl)) << join(h.phaseNames());
+}
+
+TEST(RobustEvaluate, NoLiftRetryWhenTheBudgetIsZero) {
+  Scenario s = happyScenario();
+  s.drag_only_n = 0.65;
+  RobustConfig cfg;
+  cfg.max_lift_retries = 0;
+  Harness h(s, cfg);
+  ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "");
+  ASSERT_TRUE(h.runToEnd());
+  EXPECT_EQ(h.ctrl.status().outcome, Outcome::kNotLifted) << h.ctrl.status().message;
+  EXPECT_EQ(h.count(Phase::kLift), 1) << join(h.phaseNames());
+  EXPECT_EQ(h.count(Phase::kTare), 1) << join(h.phaseNames());
 }
 
 // ---------------------------------------------------------------------------------------------

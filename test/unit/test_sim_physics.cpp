@@ -203,6 +203,39 @@ TEST(SimFingers, BlockedProximalLinkBreaksAwayAndTheDistalKeepsClosing) {
   EXPECT_GT(hs.fingers[1].proximal_rad, 130.0 * kDeg);
 }
 
+TEST(SimFingers, AnEngagedFingerSqueezesNoHarderThanItsMotorTorqueAllows) {
+  // cylinder4 (115 mm across, 50 mm tall) upright under the palm: the distal links meet its
+  // side while the coupling is engaged (0.25 N m is below the 0.35 N m breakaway). The motor's
+  // torque at the proximal joint then bounds the squeeze: a pad at 70 mm or more from the
+  // proximal joint presses at most 0.25 / 0.07 = 3.6 N, and F3, which opposes F1 and F2 and
+  // cannot be driven back, at most about their sum. A distal link driven at the commanded
+  // speed with the worm gear's hold torque (the model before session 9) held 11, 11 and 22 N.
+  SimWorld w(quietParams(), 1);
+  const auto& cyl = catalog().get("cylinder4");
+  w.reset(cyl, SimWorld::restingPose(cyl, 0, 0, 0), SimWorld::palmDownPose({0, 0, 0.130}, 0), 1);
+  run(w, 0.2);
+  w.setHandCommand(closeAll(0.25));
+  double peak[3] = {0, 0, 0};
+  const int n = static_cast<int>(std::lround(1.5 / w.params().physics.step_s));
+  for (int i = 0; i < n; ++i) {
+    w.step();
+    for (int f = 0; f < 3; ++f) peak[f] = std::max(peak[f], w.groundTruth().true_fingertip_force_n[f]);
+  }
+  const auto hs = w.handState();
+  const auto held = w.groundTruth().true_fingertip_force_n;
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_FALSE(hs.fingers[f].breakaway) << "F" << f + 1;
+    EXPECT_GT(held[f], 0.3) << "F" << f + 1 << " touches the cylinder";
+  }
+  EXPECT_LT(held[0], 3.6);
+  EXPECT_LT(held[1], 3.6);
+  EXPECT_LT(held[2], 7.2);
+  RecordProperty("held_force_n", std::to_string(held[0]) + "," + std::to_string(held[1]) + "," +
+                                     std::to_string(held[2]));
+  RecordProperty("peak_force_n", std::to_string(peak[0]) + "," + std::to_string(peak[1]) + "," +
+                                     std::to_string(peak[2]));
+}
+
 TEST(SimSpread, FreeSpreadIsBackdrivenBySidewaysPushes) {
   for (bool free_spread : {true, false}) {
     SimWorld w(quietParams(), 1);

@@ -81,6 +81,7 @@
   X(max_centring_moves) \
   X(max_reflexes) \
   X(max_force_reliefs) \
+  X(max_lift_retries) \
 
 #define RGP_ROBUST_BOOL_PARAMS(X) \
   X(align_about_x) \

@@ -121,7 +121,7 @@ struct RobustConfig {
   // Force adaptation
   double force_step_nm = 0.05;
   double force_step_period_s = 0.04;
-  double force_reached_fraction = 0.9;
+  double force_reached_fraction = 0.8;
   /// After the ramp, a finger whose measured force is more than this fraction over its limit
   /// makes every finger's motor open force_relief_open_rad (proximal units) and close again at
   /// its torque divided by that finger's force over its limit; at most max_force_reliefs times
@@ -150,6 +150,10 @@ struct RobustConfig {
   double object_lost_down_m = 0.02;       ///< paper: "moves a little bit down"
   double finger_missed_lateral_m = 0.05;  ///< paper: 5 cm (inter-finger distance)
   int max_reflexes = 4;
+  /// A lift that ends with the object lost or not carried starts the grasp again from the
+  /// goal's start pose (open, move there, tare, approach, every correction afresh), at most
+  /// this many times. Counted as a regrasp.
+  int max_lift_retries = 1;
 
   // Timeouts and sensor health
   double default_timeout_s = 120.0;
@@ -215,7 +219,15 @@ class RobustController : public GraspController {
   const RobustConfig& config() const { return cfg_; }
 
  private:
-  enum class RegraspReason { kZAlign, kParallel, kCentre, kObjectLost, kFingerMissed, kAdduction };
+  enum class RegraspReason {
+    kZAlign,
+    kParallel,
+    kCentre,
+    kObjectLost,
+    kFingerMissed,
+    kAdduction,
+    kLiftFailed
+  };
   struct FingerView {
     bool contact = false;
     bool closed = false;
@@ -261,6 +273,9 @@ class RobustController : public GraspController {
   double liftFingerTarget(int f) const;
   void notePeakForce(int f, double torque_nm);
   void startRegrasp(RegraspReason why, const Pose& reposition, double t);
+  /// After a failed lift: start again from the goal's start pose if the budget allows
+  /// (max_lift_retries); false when it is spent.
+  bool retryAfterLift(double t);
   void afterClose(double t);
   void startClose(double t);
   void restartFingers(double t);
@@ -281,6 +296,13 @@ class RobustController : public GraspController {
   void tickClose(double t);
   void tickForceAdapt(double t);
   void tickLift(double t);
+  /// Force adaptation's sub-states (sub_).
+  enum { kStart = 0, kRamp, kRelieveOpen, kRelieveClose };
+  /// Lower every torque limit by `worst`, open each motor force_relief_open_rad; -> kRelieveOpen.
+  void startRelief(double worst, double t);
+  /// The largest measured fingertip force over its limit (readings above 10 x the hand's
+  /// fingertip force left out).
+  double worstForceRatio() const;
   void tickEvaluate(double t);
   void tickRegrasp(double t);
 
@@ -374,6 +396,7 @@ class RobustController : public GraspController {
   double last_force_step_s_ = 0.0;
   int reliefs_ = 0;  ///< force reliefs in this force adaptation
   int reflexes_ = 0;
+  int lift_retries_ = 0;
   Eigen::Quaterniond tare_orientation_ = Eigen::Quaterniond::Identity();  ///< palm at the tare
   double carried_up_n_ = 0.0;  ///< evaluate: what the wrist carried after the lift
   std::array<FingerView, kNumFingers> fingers_{};
