@@ -239,21 +239,12 @@ std::string RobustController::start(const GraspGoal& goal, double time_s) {
   have_initial_palm_ = false;
   motion_ = PalmMotion::hold(commanded_, time_s);
   strain_tared_ = false;
-  reflexes_ = 0;
   lift_retries_ = 0;
-  z_done_ = parallel_done_ = parallel_pending_ = centring_done_ = false;
-  z_last_psi_ = z_turned_rad_ = 0.0;
-  last_missed_step_m_ = 0.0;
-  last_missed_dir_.setZero();
   // Nothing of a previous goal carries over.
-  axis_direction_ = {0, 0};
-  axis_done_ = {false, false};
-  align_axis_ = 0;
+  resetCorrections();
   push_since_s_ = -1.0;
   push_filtered_ = 0.0;
   retreat_speed_ = 0.0;
-  retreat_total_m_ = 0.0;
-  first_width_m_ = 0.0;
   torque_cmd_.fill(0.0);
   fingers_ = {};
   hand_cmd_ = HandCommand{};
@@ -1017,22 +1008,26 @@ void RobustController::startRegrasp(RegraspReason why, const Pose& reposition, d
   ++status_.counters.regrasps;
 }
 
-bool RobustController::retryAfterLift(double t) {
-  if (lift_retries_ >= cfg_.max_lift_retries) return false;
-  ++lift_retries_;
-  // The object fell or stayed behind, wherever it is now: every correction starts afresh
-  // (the spherical preshape an adduction chose stays; it has no Z alignment).
-  z_done_ = preshape_ == Preshape::kSpherical;
-  parallel_done_ = parallel_pending_ = centring_done_ = false;
+void RobustController::resetCorrections() {
+  reflexes_ = 0;
+  z_done_ = parallel_done_ = parallel_pending_ = centring_done_ = false;
   z_last_psi_ = z_turned_rad_ = 0.0;
   last_missed_step_m_ = 0.0;
   last_missed_dir_.setZero();
   axis_direction_ = {0, 0};
   axis_done_ = {false, false};
   align_axis_ = 0;
-  reflexes_ = 0;
   retreat_total_m_ = 0.0;
   first_width_m_ = 0.0;
+}
+
+bool RobustController::retryAfterLift(double t) {
+  if (lift_retries_ >= cfg_.max_lift_retries) return false;
+  ++lift_retries_;
+  // The object fell or stayed behind, wherever it is now: every correction starts afresh
+  // (the spherical preshape an adduction chose stays; it has no Z alignment).
+  resetCorrections();
+  z_done_ = preshape_ == Preshape::kSpherical;
   startRegrasp(RegraspReason::kLiftFailed, goal_.start_pose, t);
   return true;
 }

@@ -276,6 +276,8 @@ class RobustController : public GraspController {
   /// After a failed lift: start again from the goal's start pose if the budget allows
   /// (max_lift_retries); false when it is spent.
   bool retryAfterLift(double t);
+  /// Every correction's state and budget back to a fresh grasp's (start, retryAfterLift).
+  void resetCorrections();
   void afterClose(double t);
   void startClose(double t);
   void restartFingers(double t);
