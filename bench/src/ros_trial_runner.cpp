@@ -104,21 +104,26 @@ struct RosTrialRunner::Impl {
     for (const geometry_msgs::TransformStamped& t : msg->transforms) {
       if (t.child_frame_id != config.object_frame || t.header.frame_id != config.world_frame)
         continue;
-      const Eigen::Vector3d p(t.transform.translation.x, t.transform.translation.y,
-                              t.transform.translation.z);
+      Pose pose;
+      pose.position_m = Eigen::Vector3d(t.transform.translation.x, t.transform.translation.y,
+                                        t.transform.translation.z);
+      pose.orientation = Eigen::Quaterniond(t.transform.rotation.w, t.transform.rotation.x,
+                                            t.transform.rotation.y, t.transform.rotation.z);
       const double stamp = t.header.stamp.toSec();
       if (watch.awaiting_reset) {
         if (!IsResetSceneFrame(t, config.world_frame, config.object_frame, watch.setup)) continue;
         watch.awaiting_reset = false;
       }
+      // As in-process: the object's lowest point judges the lift.
+      const double z = LowestPointZ(watch.setup.object, pose);
       watch.last_t = stamp;
-      watch.z = p.z();
-      if (watch.time_to_lift_s < 0.0 && p.z() >= watch.lifted_z) watch.time_to_lift_s = stamp;
+      watch.z = z;
+      if (watch.time_to_lift_s < 0.0 && z >= watch.lifted_z) watch.time_to_lift_s = stamp;
       if (watch.judging && watch.end_t < 0.0) {
-        if (stamp >= watch.hold_start_s && p.z() < watch.lifted_z) watch.held = false;
+        if (stamp >= watch.hold_start_s && z < watch.lifted_z) watch.held = false;
         if (stamp >= watch.hold_end_s - 1e-9) {
           watch.end_t = stamp;
-          watch.end_z = p.z();
+          watch.end_z = z;
         }
       }
     }
@@ -157,7 +162,7 @@ struct RosTrialRunner::Impl {
       std::lock_guard<std::mutex> lock(mutex);
       watch = Watch{};
       watch.setup = setup;
-      watch.lifted_z = setup.true_object_pose.position_m.z() + config.lift_threshold_m;
+      watch.lifted_z = LowestPointZ(setup.object, setup.true_object_pose) + config.lift_threshold_m;
     }
     SimControl reset;
     reset.request = ResetForTrial(setup);

@@ -108,6 +108,19 @@ uint64_t trialSeed(uint64_t bench_seed, const std::string& object, const std::st
   return splitmix64(h);
 }
 
+double LowestPointZ(const sim::ObjectSpec& object, const Pose& world_T_object) {
+  const Eigen::Matrix3d r = world_T_object.orientation.normalized().toRotationMatrix();
+  const Eigen::Vector3d half = 0.5 * object.size_m;
+  const double c = world_T_object.position_m.z();
+  if (object.shape == sim::ObjectSpec::Shape::kCylinder) {
+    // Axis along the object's Z: the rim reaches sqrt(1 - a_z^2) * radius below the end face.
+    const double az = std::clamp(std::abs(r(2, 2)), 0.0, 1.0);
+    return c - az * half.z() - std::sqrt(1.0 - az * az) * half.x();
+  }
+  return c - std::abs(r(2, 0)) * half.x() - std::abs(r(2, 1)) * half.y() -
+         std::abs(r(2, 2)) * half.z();
+}
+
 TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const RunnerConfig& config) {
   TrialResult r = namedResult(setup, trial_index);
   r.outcome = Outcome::kRunning;
@@ -129,8 +142,11 @@ TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const Runner
   try {
     sim::SimWorld world(config.sim_params, setup.seed);
     world.reset(setup.object, setup.true_object_pose, setup.goal.start_pose, setup.seed);
-    const double rest_z = setup.true_object_pose.position_m.z();
+    const double rest_z = LowestPointZ(setup.object, setup.true_object_pose);
     const double lifted_z = rest_z + config.lift_threshold_m;
+    auto liftZ = [&](const sim::GroundTruth& g) {
+      return LowestPointZ(setup.object, g.world_T_object);
+    };
     const sim::HandParams& hand = config.sim_params.hand;
     int refused = 0;
 
@@ -142,7 +158,7 @@ TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const Runner
     // Once per physics step (the averages count steps).
     auto observe = [&](double t) {
       const sim::GroundTruth g = world.groundTruth();
-      const double z = g.world_T_object.position_m.z();
+      const double z = liftZ(g);
       if (r.time_to_lift_s < 0.0 && z >= lifted_z) r.time_to_lift_s = t;
       for (int f = 0; f < kNumFingers; ++f) {
         const double force = g.true_fingertip_force_n[f];
@@ -267,7 +283,7 @@ TrialResult runTrial(const sim::TrialSetup& setup, int trial_index, const Runner
       const int steps =
           static_cast<int>(std::lround(config.hold_s / config.sim_params.physics.step_s));
       // The last step was observed in the loop; only its height is needed here.
-      double z = world.groundTruth().world_T_object.position_m.z();
+      double z = liftZ(world.groundTruth());
       held = z >= lifted_z;
       for (int i = 0; i < steps; ++i) {
         const sim::StepOutput s = world.step();

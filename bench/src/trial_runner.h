@@ -29,7 +29,9 @@ struct RunnerConfig {
   /// After the controller reports done, keep simulating this long with its last commands
   /// (paper, Sec. III: "lifted and does not fall for 10 seconds").
   double hold_s = 10.0;
-  /// Lifted = object centre at least this far above its rest height (m) (DESIGN.md).
+  /// Lifted = the object's lowest point at least this far above where it was at rest, i.e.
+  /// above the table (m) (DESIGN.md). The lowest point, not the centre: an object knocked over
+  /// and then grasped is judged by how far it was lifted, not by how far it fell.
   double lift_threshold_m = 0.10;
   /// Simulated time allowed for the controller to finish (s); then it is preempted.
   double trial_timeout_s = 120.0;
@@ -113,6 +115,10 @@ double commandedForceN(const HandCommand& cmd, const sim::HandParams& hand);
 
 /// Runs one trial to the end (controller done + hold, or timeout). Never throws for a bad
 /// trial: problems become outcome ABORTED / INVALID_GOAL with a message.
+/// Height of the object's lowest point in the world: a box's lowest corner, a cylinder's
+/// lowest rim point. Judges a lift (ground truth only).
+double LowestPointZ(const sim::ObjectSpec& object, const Pose& world_T_object);
+
 TrialResult runTrial(const sim::TrialSetup& setup, int trial_index,
                      const RunnerConfig& config = RunnerConfig{});
 

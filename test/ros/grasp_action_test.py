@@ -236,8 +236,10 @@ class Cancel(unittest.TestCase):
         self.assertEqual(r.outcome, GraspPrimitiveResult.PREEMPTED, r.message)
         self.assertLessEqual(result_sim - cancel_sim, PREEMPT_SIM_LIMIT_S,
                              "result %.3f s of sim time after the cancel" % (result_sim - cancel_sim))
-        # The stop: a hand command holding (or opening) every finger, and a wrist command.
+        # The stop: a hand command holding (or opening) every finger, and a wrist command. They
+        # come on two topics (two connections), so either may arrive here first: wait for both.
         self.assertTrue(wait_until(lambda: len(s.hand) > n_hand, 5.0), "no hand command after cancel")
+        wait_until(lambda: len(s.wrist) > n_wrist, 5.0)
         with s.lock:
             t_hand, hand = s.hand[-1]
             wrist_after = [m for _, m in s.wrist[n_wrist:]]
