@@ -90,7 +90,7 @@ robust:
   max_parallel_retries: 3
   max_centring_moves: 2
   max_reflexes: 4
-  max_lift_retries: 1
+  max_grasp_restarts: 1
   align_about_x: true
 naive:
   hand_max_fingertip_force_n: 15.0

@@ -115,7 +115,7 @@ std::string RobustConfig::validate() const {
                                                 {"max_centring_moves", max_centring_moves},
                                                 {"max_reflexes", max_reflexes},
                                                 {"max_force_reliefs", max_force_reliefs},
-                                                {"max_lift_retries", max_lift_retries}};
+                                                {"max_grasp_restarts", max_grasp_restarts}};
   for (const auto& [name, v] : counts)
     if (v < 0 || v > 100) return std::string(name) + ": must be in [0, 100] (got " + num(v) + ")";
   if (close_torque_nm > hand_max_torque_nm)
@@ -172,7 +172,7 @@ RobustController::transitions() {
       {P::kRegrasp, P::kClose},       {P::kRegrasp, P::kTare},  // after a lateral move the hand
                                                                 // probes again
       {P::kForceAdapt, P::kLift},     {P::kLift, P::kEvaluate},
-      {P::kLift, P::kRegrasp},        {P::kEvaluate, P::kRegrasp},  // a failed lift: again
+      {P::kLift, P::kRegrasp},        {P::kEvaluate, P::kRegrasp},  // a failed attempt: again
   };
   return table;
 }
@@ -239,7 +239,7 @@ std::string RobustController::start(const GraspGoal& goal, double time_s) {
   have_initial_palm_ = false;
   motion_ = PalmMotion::hold(commanded_, time_s);
   strain_tared_ = false;
-  lift_retries_ = 0;
+  grasp_restarts_ = 0;
   // Nothing of a previous goal carries over.
   resetCorrections();
   push_since_s_ = -1.0;
@@ -629,7 +629,7 @@ void RobustController::checkReflexes(double t) {
     }
     if (lost_since_s_ >= 0.0 && t - lost_since_s_ >= cfg_.lost_confirm_s) {
       ++status_.counters.reflex_object_lost;
-      if (!retryAfterLift(t))
+      if (!restartFromStart(t))
         finish(Outcome::kObjectLost, "object lost while lifting: no finger in contact", t);
     }
   }
@@ -1021,14 +1021,15 @@ void RobustController::resetCorrections() {
   first_width_m_ = 0.0;
 }
 
-bool RobustController::retryAfterLift(double t) {
-  if (lift_retries_ >= cfg_.max_lift_retries) return false;
-  ++lift_retries_;
-  // The object fell or stayed behind, wherever it is now: every correction starts afresh
+bool RobustController::restartFromStart(double t) {
+  if (grasp_restarts_ >= cfg_.max_grasp_restarts) return false;
+  ++grasp_restarts_;
+  // The object fell, stayed behind or was pushed away, wherever it is now: every correction
+  // starts afresh
   // (the spherical preshape an adduction chose stays; it has no Z alignment).
   resetCorrections();
   z_done_ = preshape_ == Preshape::kSpherical;
-  startRegrasp(RegraspReason::kLiftFailed, goal_.start_pose, t);
+  startRegrasp(RegraspReason::kRestart, goal_.start_pose, t);
   return true;
 }
 
@@ -1041,6 +1042,7 @@ void RobustController::afterClose(double t) {
   // Reflex: object lost - every finger closed on nothing.
   if (contacts == 0) {
     if (++reflexes_ > cfg_.max_reflexes) {
+      if (restartFromStart(t)) return;  // the object is elsewhere: look for it afresh
       finish(Outcome::kObjectLost,
              "close: no finger found the object after " + num(cfg_.max_reflexes) + " recoveries",
              t);
@@ -1057,6 +1059,7 @@ void RobustController::afterClose(double t) {
     if (!fingers_[f].contact && fingers_[f].closed) missed = (missed == -1) ? f : -2;
   if (missed >= 0 && contacts == 2) {
     if (++reflexes_ > cfg_.max_reflexes) {
+      if (restartFromStart(t)) return;  // the object is elsewhere: look for it afresh
       finish(Outcome::kObjectLost, "close: a finger kept missing the object", t);
       return;
     }
@@ -1158,7 +1161,7 @@ void RobustController::tickRegrasp(double t) {
   const bool far_move = regrasp_reason_ == RegraspReason::kFingerMissed ||
                         regrasp_reason_ == RegraspReason::kObjectLost ||
                         regrasp_reason_ == RegraspReason::kAdduction ||
-                        regrasp_reason_ == RegraspReason::kLiftFailed;
+                        regrasp_reason_ == RegraspReason::kRestart;
   switch (sub_) {
     case kOpen: {
       // "Opens a little" for corrections; fully for the reflexes that move the hand away.
@@ -1193,9 +1196,9 @@ void RobustController::tickRegrasp(double t) {
         open = open && hand_.fingers[f].proximal_rad <= hand_cmd_.finger_position_rad[f] + 2.0 * kDeg;
       open = open && std::abs(hand_.spread_rad - preshape_spread_rad_) < 2.0 * kDeg;
       if (!open && t - sub_start_s_ < 2.0) return;
-      // Back to the start pose after a failed lift: through free space, at the transfer speed.
+      // Back to the start pose after a failed attempt: through free space, at the transfer speed.
       moveTo(regrasp_target_, t,
-             regrasp_reason_ == RegraspReason::kLiftFailed ? cfg_.transfer_speed_m_s
+             regrasp_reason_ == RegraspReason::kRestart ? cfg_.transfer_speed_m_s
                                                            : cfg_.approach_speed_m_s);
       sub_ = kMove;
       return;
@@ -1204,7 +1207,7 @@ void RobustController::tickRegrasp(double t) {
       if (!motion_.finished(t)) return;
       commanded_ = regrasp_target_;
       if (regrasp_reason_ == RegraspReason::kFingerMissed ||
-          regrasp_reason_ == RegraspReason::kLiftFailed) {
+          regrasp_reason_ == RegraspReason::kRestart) {
         enter(Phase::kTare, t);  // probe down again from the new place
         return;
       }
@@ -1358,7 +1361,7 @@ void RobustController::tickEvaluate(double t) {
       status_.time_to_lift_s = phase_start_s_ + phase_start_paused_s_ - start_s_;
       carried_up_n_ = carried;
       if (carried < cfg_.min_lifted_weight_n) {
-        if (retryAfterLift(t)) return;
+        if (restartFromStart(t)) return;
         finish(Outcome::kNotLifted,
                "lift: the wrist carries only " + num(carried) + " N more (need " +
                    num(cfg_.min_lifted_weight_n) + " N)",
@@ -1378,7 +1381,7 @@ void RobustController::tickEvaluate(double t) {
              "lifted: the wrist carries " + num(carried_up_n_) + " N more, " + num(carried) +
                  " N after moving down " + num(cfg_.evaluate_probe_m) + " m",
              t);
-    else if (!retryAfterLift(t))
+    else if (!restartFromStart(t))
       finish(Outcome::kNotLifted,
              "lift: the fingers slid on the object: the wrist carried " + num(carried_up_n_) +
                  " N going up but " + num(carried) + " N after moving down " +

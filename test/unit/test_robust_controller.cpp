@@ -734,9 +734,9 @@ TEST(RobustEvaluate, FingersSlidingOnAnObjectLeftOnTheTableIsNotALift) {
   EXPECT_EQ(st.outcome, Outcome::kNotLifted) << st.message << " | " << join(h.phaseNames());
   EXPECT_NE(st.message.find("slid"), std::string::npos) << st.message;
   EXPECT_FALSE(h.robot.carrying());
-  // The failed lift was tried once more from the start pose (max_lift_retries 1), which slid
+  // The failed lift was tried once more from the start pose (max_grasp_restarts 1), which slid
   // again.
-  EXPECT_EQ(h.count(Phase::kLift), 1 + h.ctrl.config().max_lift_retries) << join(h.phaseNames());
+  EXPECT_EQ(h.count(Phase::kLift), 1 + h.ctrl.config().max_grasp_restarts) << join(h.phaseNames());
   EXPECT_TRUE(legalHistory(h.ctrl)) << join(h.phaseNames());
 }
 
@@ -772,7 +772,7 @@ TEST(RobustEvaluate, NoLiftRetryWhenTheBudgetIsZero) {
   Scenario s = happyScenario();
   s.drag_only_n = 0.65;
   RobustConfig cfg;
-  cfg.max_lift_retries = 0;
+  cfg.max_grasp_restarts = 0;
   Harness h(s, cfg);
   ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "");
   ASSERT_TRUE(h.runToEnd());
@@ -945,7 +945,10 @@ TEST(RobustAlignY, AboutXTooEachTouchTurnsTheAxisOfTheLargerLeverUntilEachFlips)
 // 4. Reflexes
 
 TEST(RobustReflexes, ObjectLostRegraspsLowerThenGivesUp) {
-  Harness h(objectLostScenario());
+  // The paper's reflex alone: no restart from the start pose once it is spent (the next test).
+  RobustConfig no_restart;
+  no_restart.max_grasp_restarts = 0;
+  Harness h(objectLostScenario(), no_restart);
   ASSERT_EQ(h.start(robustGoal(h.robot.scenario(), 10.0, 100.0)), "");
   ASSERT_TRUE(h.runToEnd(100.0));
   const auto& st = h.ctrl.status();
@@ -976,6 +979,24 @@ TEST(RobustReflexes, ObjectLostRegraspsLowerThenGivesUp) {
     ASSERT_NE(it, h.hands.end());
     for (int f = 0; f < 3; ++f) EXPECT_EQ(it->cmd.finger_position_rad[f], 0.0);
   }
+}
+
+TEST(RobustReflexes, SpentReflexesStartTheGraspAgainFromTheStartPoseOnce) {
+  Harness h(objectLostScenario());
+  ASSERT_EQ(h.start(robustGoal(h.robot.scenario(), 10.0, 200.0)), "");
+  ASSERT_TRUE(h.runToEnd(200.0));
+  const auto& st = h.ctrl.status();
+  const RobustConfig& cfg = h.ctrl.config();
+  ASSERT_EQ(cfg.max_grasp_restarts, 1);
+  EXPECT_EQ(st.outcome, Outcome::kObjectLost) << st.message;
+  EXPECT_TRUE(legalHistory(h.ctrl)) << join(h.phaseNames());
+  // Two rounds of the reflex, each with its full budget, and one restart between them.
+  EXPECT_EQ(st.counters.reflex_object_lost, 2 * cfg.max_reflexes);
+  EXPECT_EQ(st.counters.regrasps, 2 * cfg.max_reflexes + 1);
+  EXPECT_EQ(h.count(Phase::kTare), 2) << join(h.phaseNames());
+  EXPECT_EQ(h.count(Phase::kApproach), 2) << join(h.phaseNames());
+  const Pose at_tare = h.entries(Phase::kTare).back().commanded;
+  EXPECT_NEAR((at_tare.position_m - h.goal.start_pose.position_m).norm(), 0.0, 1e-6);
 }
 
 TEST(RobustReflexes, OneFingerMissedOpensMovesLaterallyAndProbesAgain) {

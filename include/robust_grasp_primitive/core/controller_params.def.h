@@ -81,7 +81,7 @@
   X(max_centring_moves) \
   X(max_reflexes) \
   X(max_force_reliefs) \
-  X(max_lift_retries) \
+  X(max_grasp_restarts) \
 
 #define RGP_ROBUST_BOOL_PARAMS(X) \
   X(align_about_x) \

@@ -150,10 +150,11 @@ struct RobustConfig {
   double object_lost_down_m = 0.02;       ///< paper: "moves a little bit down"
   double finger_missed_lateral_m = 0.05;  ///< paper: 5 cm (inter-finger distance)
   int max_reflexes = 4;
-  /// A lift that ends with the object lost or not carried starts the grasp again from the
-  /// goal's start pose (open, move there, tare, approach, every correction afresh), at most
-  /// this many times. Counted as a regrasp.
-  int max_lift_retries = 1;
+  /// A failed attempt starts the grasp again from the goal's start pose (open, move there,
+  /// tare, approach, every correction afresh), at most this many times: a lift that ends with
+  /// the object lost or not carried, or a close whose reflexes (max_reflexes) are spent without
+  /// the object. Counted as a regrasp.
+  int max_grasp_restarts = 1;
 
   // Timeouts and sensor health
   double default_timeout_s = 120.0;
@@ -226,7 +227,7 @@ class RobustController : public GraspController {
     kObjectLost,
     kFingerMissed,
     kAdduction,
-    kLiftFailed
+    kRestart
   };
   struct FingerView {
     bool contact = false;
@@ -273,10 +274,10 @@ class RobustController : public GraspController {
   double liftFingerTarget(int f) const;
   void notePeakForce(int f, double torque_nm);
   void startRegrasp(RegraspReason why, const Pose& reposition, double t);
-  /// After a failed lift: start again from the goal's start pose if the budget allows
-  /// (max_lift_retries); false when it is spent.
-  bool retryAfterLift(double t);
-  /// Every correction's state and budget back to a fresh grasp's (start, retryAfterLift).
+  /// After a failed attempt: start again from the goal's start pose if the budget allows
+  /// (max_grasp_restarts); false when it is spent.
+  bool restartFromStart(double t);
+  /// Every correction's state and budget back to a fresh grasp's (start, restartFromStart).
   void resetCorrections();
   void afterClose(double t);
   void startClose(double t);
@@ -398,7 +399,7 @@ class RobustController : public GraspController {
   double last_force_step_s_ = 0.0;
   int reliefs_ = 0;  ///< force reliefs in this force adaptation
   int reflexes_ = 0;
-  int lift_retries_ = 0;
+  int grasp_restarts_ = 0;
   Eigen::Quaterniond tare_orientation_ = Eigen::Quaterniond::Identity();  ///< palm at the tare
   double carried_up_n_ = 0.0;  ///< evaluate: what the wrist carried after the lift
   std::array<FingerView, kNumFingers> fingers_{};
