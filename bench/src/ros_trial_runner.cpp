@@ -162,7 +162,8 @@ struct RosTrialRunner::Impl {
       std::lock_guard<std::mutex> lock(mutex);
       watch = Watch{};
       watch.setup = setup;
-      watch.lifted_z = LowestPointZ(setup.object, setup.true_object_pose) + config.lift_threshold_m;
+      watch.lifted_z =
+          LowestPointZ(setup.object, setup.true_object_pose) + config.lift_threshold_m;
     }
     SimControl reset;
     reset.request = ResetForTrial(setup);

@@ -5,9 +5,9 @@
 // The trial is set up exactly as in-process (sim::makeTrial, same seed) and judged the same way
 // from ground truth: the object's frame from the bridge's tf (world -> object_ground_truth,
 // SIM_STATE at 100 Hz), its lowest point lifted >= lift_threshold_m above where it rested and
-// still up after hold_s of sim time with the controller's last commands in force. What the full stack does not
-// show is marked so: max_true_force_n = -1 (no true contact forces over ROS) and
-// sim_params_hash = 0 (the running sim's parameters are not published).
+// still up after hold_s of sim time with the controller's last commands in force. What the
+// full stack does not show is marked so: max_true_force_n = -1 (no true contact forces over
+// ROS) and sim_params_hash = 0 (the running sim's parameters are not published).
 #pragma once
 
 #include <functional>

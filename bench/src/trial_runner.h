@@ -113,12 +113,12 @@ std::unique_ptr<GraspController> makeController(ControllerType type,
 /// peak_commanded_force_n is the largest of these over a trial.
 double commandedForceN(const HandCommand& cmd, const sim::HandParams& hand);
 
-/// Runs one trial to the end (controller done + hold, or timeout). Never throws for a bad
-/// trial: problems become outcome ABORTED / INVALID_GOAL with a message.
 /// Height of the object's lowest point in the world: a box's lowest corner, a cylinder's
 /// lowest rim point. Judges a lift (ground truth only).
 double LowestPointZ(const sim::ObjectSpec& object, const Pose& world_T_object);
 
+/// Runs one trial to the end (controller done + hold, or timeout). Never throws for a bad
+/// trial: problems become outcome ABORTED / INVALID_GOAL with a message.
 TrialResult runTrial(const sim::TrialSetup& setup, int trial_index,
                      const RunnerConfig& config = RunnerConfig{});
 

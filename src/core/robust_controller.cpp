@@ -1025,10 +1025,8 @@ bool RobustController::restartFromStart(double t) {
   if (grasp_restarts_ >= cfg_.max_grasp_restarts) return false;
   ++grasp_restarts_;
   // The object fell, stayed behind or was pushed away, wherever it is now: every correction
-  // starts afresh
-  // (the spherical preshape an adduction chose stays; it has no Z alignment).
+  // starts afresh (the spherical preshape an adduction chose stays).
   resetCorrections();
-  z_done_ = preshape_ == Preshape::kSpherical;
   startRegrasp(RegraspReason::kRestart, goal_.start_pose, t);
   return true;
 }
@@ -1216,41 +1214,8 @@ void RobustController::tickRegrasp(double t) {
   }
 }
 
-void RobustController::startRelief(double worst, double t) {
-  const HandGeometry& g = cfg_.geometry;
-  ++reliefs_;
-  ++status_.counters.force_reliefs;
-  HandCommand c = hand_cmd_;
-  c.spread_mode = HandCommand::SpreadMode::kHold;
-  for (int f = 0; f < kNumFingers; ++f) {
-    // Never 0 (the hand's maximum), however far over the finger is.
-    torque_cmd_[f] = std::max(torque_cmd_[f] / worst, 1e-6);
-    c.finger_mode[f] = HandCommand::FingerMode::kPosition;  // at the torque it had
-    // The motor opens force_relief_open_rad (proximal units; a broken-away finger's distal
-    // link turns distal_drive_ratio times that).
-    c.finger_position_rad[f] = std::clamp(motorPositionRad(f) - cfg_.force_relief_open_rad,
-                                          g.proximal_min_rad, g.proximal_max_rad);
-  }
-  hand_cmd_ = c;
-  hand_cmd_dirty_ = true;
-  sub_ = kRelieveOpen;
-  sub_start_s_ = t;
-}
-
-double RobustController::worstForceRatio() const {
-  // A reading past anything the hand can press (a garbled strain gauge: 1e308 N) is left out:
-  // divided by it a torque limit would round to 0, the hand's maximum.
-  const double plausible_n = 10.0 * cfg_.hand_max_fingertip_force_n;
-  double worst = 0.0;
-  for (int f = 0; f < kNumFingers; ++f) {
-    const double force = fingers_[f].force_n;
-    if (!(force <= plausible_n)) continue;  // also NaN
-    worst = std::max(worst, force / fingerForceLimit(f));
-  }
-  return worst;
-}
-
 void RobustController::tickForceAdapt(double t) {
+  enum { kStart = 0, kRamp, kRelieveOpen, kRelieveClose };
   const HandGeometry& g = cfg_.geometry;
   if (sub_ == kStart) {
     for (int f = 0; f < kNumFingers; ++f) torque_cmd_[f] = hand_cmd_.finger_torque_limit_nm[f];
@@ -1283,8 +1248,16 @@ void RobustController::tickForceAdapt(double t) {
   // So every finger stops once any has reached its share of the goal's force. A reading past
   // anything the hand can press (a garbled strain gauge: 1e308 N) is left out of both this
   // and the relief: divided by it a torque limit would round to 0, the hand's maximum.
-  const double worst = worstForceRatio();  // the largest measured force over its limit
-  const bool any_reached = worst >= cfg_.force_reached_fraction;
+  const double plausible_n = 10.0 * cfg_.hand_max_fingertip_force_n;
+  bool any_reached = false;
+  double worst = 0.0;  // the largest measured force over its limit
+  for (int f = 0; f < kNumFingers; ++f) {
+    const double force = fingers_[f].force_n;
+    if (!(force <= plausible_n)) continue;  // also NaN
+    const double ratio = force / fingerForceLimit(f);
+    any_reached = any_reached || ratio >= cfg_.force_reached_fraction;
+    worst = std::max(worst, ratio);
+  }
   bool all_done = true;
   HandCommand c = hand_cmd_;
   c.spread_mode = HandCommand::SpreadMode::kHold;
@@ -1310,8 +1283,21 @@ void RobustController::tickForceAdapt(double t) {
   // torque limit alone unloads nothing. Lower every finger's torque in proportion, open all a
   // little and close again, and look once more.
   if (all_done && worst > 1.0 + cfg_.force_relief_tolerance && reliefs_ < cfg_.max_force_reliefs) {
+    ++reliefs_;
+    ++status_.counters.force_reliefs;
+    for (int f = 0; f < kNumFingers; ++f) {
+      // Never 0 (the hand's maximum), however far over the finger is.
+      torque_cmd_[f] = std::max(torque_cmd_[f] / worst, 1e-6);
+      // The motor opens force_relief_open_rad (proximal units; a broken-away finger's distal
+      // link turns distal_drive_ratio times that).
+      c.finger_position_rad[f] =
+          std::clamp(motorPositionRad(f) - cfg_.force_relief_open_rad, g.proximal_min_rad,
+                     g.proximal_max_rad);
+    }
     hand_cmd_ = c;
-    startRelief(worst, t);
+    hand_cmd_dirty_ = true;
+    sub_ = kRelieveOpen;
+    sub_start_s_ = t;
     return;
   }
   hand_cmd_ = c;

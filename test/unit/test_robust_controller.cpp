@@ -768,7 +768,7 @@ TEST(RobustEvaluate, AFailedLiftStartsAgainFromTheStartPoseAndCanSucceed) {
   EXPECT_TRUE(legalHistory(h.ctrl)) << join(h.phaseNames());
 }
 
-TEST(RobustEvaluate, NoLiftRetryWhenTheBudgetIsZero) {
+TEST(RobustEvaluate, NoRestartWhenTheBudgetIsZero) {
   Scenario s = happyScenario();
   s.drag_only_n = 0.65;
   RobustConfig cfg;

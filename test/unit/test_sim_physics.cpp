@@ -219,7 +219,8 @@ TEST(SimFingers, AnEngagedFingerSqueezesNoHarderThanItsMotorTorqueAllows) {
   const int n = static_cast<int>(std::lround(1.5 / w.params().physics.step_s));
   for (int i = 0; i < n; ++i) {
     w.step();
-    for (int f = 0; f < 3; ++f) peak[f] = std::max(peak[f], w.groundTruth().true_fingertip_force_n[f]);
+    const auto force = w.groundTruth().true_fingertip_force_n;
+    for (int f = 0; f < 3; ++f) peak[f] = std::max(peak[f], force[f]);
   }
   const auto hs = w.handState();
   const auto held = w.groundTruth().true_fingertip_force_n;

@@ -299,13 +299,6 @@ class RobustController : public GraspController {
   void tickClose(double t);
   void tickForceAdapt(double t);
   void tickLift(double t);
-  /// Force adaptation's sub-states (sub_).
-  enum { kStart = 0, kRamp, kRelieveOpen, kRelieveClose };
-  /// Lower every torque limit by `worst`, open each motor force_relief_open_rad; -> kRelieveOpen.
-  void startRelief(double worst, double t);
-  /// The largest measured fingertip force over its limit (readings above 10 x the hand's
-  /// fingertip force left out).
-  double worstForceRatio() const;
   void tickEvaluate(double t);
   void tickRegrasp(double t);
 
