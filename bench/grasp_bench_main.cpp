@@ -95,7 +95,8 @@ const char* const kUsage =
     "                               in-process only (--weld: the default, accepted)\n"
     "  --pad-patch M                each distal pad touches the object in one contact with the\n"
     "                               spinning friction of a patch of radius M (m, at most 0.05;\n"
-    "                               default 0: the flat pad's own contacts); in-process only\n"
+    "                               default 0.005; 0: the flat pad's own contacts);\n"
+    "                               in-process only\n"
     "  --trace                      print every controller phase change (use with --jobs 1)\n"
     "  --trace-period S             with --trace: also one line of state every S s of sim time\n"
     "                               (ground truth, joints, the controller's estimates)\n"
@@ -182,7 +183,8 @@ rgs::FaultSpec g_faults;
 /// --no-weld: the sim never welds a still hand (SimParams::physics.weld_still_hand).
 bool g_weld = true;
 /// --pad-patch M: SimParams::physics.pad_patch_radius_m (0: the flat pad boxes' contacts).
-double g_pad_patch_m = 0.0;
+double g_pad_patch_m = rgs::PhysicsParams{}.pad_patch_radius_m;
+bool g_pad_patch_given = false;
 double g_trace_period_s = 0.0;  ///< --trace-period
 
 Options parseArgs(int argc, char** argv) {
@@ -235,6 +237,7 @@ Options parseArgs(int argc, char** argv) {
       g_weld = false;
     } else if (arg == "--pad-patch") {
       g_pad_patch_m = parseReal(next(), arg, 0.0, 0.05);
+      g_pad_patch_given = true;
     } else if (arg == "--controller") {
       o.controllers.clear();
       for (const auto& name : splitList(next(), arg)) {
@@ -697,7 +700,7 @@ int main(int argc, char** argv) {
     if (!g_weld)
       usageError("--transport ros: --no-weld acts in-process; give it to the simulator "
                  "(sim.launch sim_args:=\"--no-weld\")");
-    if (g_pad_patch_m > 0.0)
+    if (g_pad_patch_given)
       usageError("--transport ros: --pad-patch acts in-process; give it to the simulator "
                  "(sim.launch sim_args:=\"--pad-patch M\")");
   }

@@ -70,6 +70,11 @@ robust:
   force_relief_settle_s: 0.3
   max_force_reliefs: 3
   lift_closing_margin_rad: 0.03490658503988659
+  balance_probe_m: 0.01
+  balance_settle_s: 0.15
+  balance_average_s: 0.1
+  balance_tolerance_m: 0.012
+  balance_max_tilt_rad: 0.08726646259971647
   min_lifted_weight_n: 0.3
   evaluate_time_s: 0.4
   evaluate_probe_m: 0.005
@@ -91,6 +96,7 @@ robust:
   max_centring_moves: 2
   max_reflexes: 4
   max_grasp_restarts: 1
+  max_balance_moves: 4
   align_about_x: true
 naive:
   hand_max_fingertip_force_n: 15.0

@@ -89,6 +89,11 @@ std::string RobustConfig::validate() const {
       {"force_relief_open_s", force_relief_open_s, 1e-3, 2.0},
       {"force_relief_settle_s", force_relief_settle_s, 1e-3, 2.0},
       {"lift_closing_margin_rad", lift_closing_margin_rad, 0.0, geometry.proximal_max_rad},
+      {"balance_probe_m", balance_probe_m, 1e-3, 0.1},
+      {"balance_settle_s", balance_settle_s, 0.0, 5.0},
+      {"balance_average_s", balance_average_s, 1e-3, 5.0},
+      {"balance_tolerance_m", balance_tolerance_m, 1e-3, 0.5},
+      {"balance_max_tilt_rad", balance_max_tilt_rad, 0.0, 0.5 * M_PI},
       {"min_lifted_weight_n", min_lifted_weight_n, 0.0, 100.0},
       {"evaluate_time_s", evaluate_time_s, 1e-3, 10.0},
       {"adduction_rad", adduction_rad, 1e-3, 1.0},
@@ -115,7 +120,8 @@ std::string RobustConfig::validate() const {
                                                 {"max_centring_moves", max_centring_moves},
                                                 {"max_reflexes", max_reflexes},
                                                 {"max_force_reliefs", max_force_reliefs},
-                                                {"max_grasp_restarts", max_grasp_restarts}};
+                                                {"max_grasp_restarts", max_grasp_restarts},
+                                                {"max_balance_moves", max_balance_moves}};
   for (const auto& [name, v] : counts)
     if (v < 0 || v > 100) return std::string(name) + ": must be in [0, 100] (got " + num(v) + ")";
   if (close_torque_nm > hand_max_torque_nm)
@@ -173,6 +179,7 @@ RobustController::transitions() {
                                                                 // probes again
       {P::kForceAdapt, P::kLift},     {P::kLift, P::kEvaluate},
       {P::kLift, P::kRegrasp},        {P::kEvaluate, P::kRegrasp},  // a failed attempt: again
+      {P::kLift, P::kCentre},  // balance: the weight hangs off the palm centre along X
   };
   return table;
 }
@@ -1010,6 +1017,7 @@ void RobustController::startRegrasp(RegraspReason why, const Pose& reposition, d
 
 void RobustController::resetCorrections() {
   reflexes_ = 0;
+  balance_moves_ = 0;
   z_done_ = parallel_done_ = parallel_pending_ = centring_done_ = false;
   z_last_psi_ = z_turned_rad_ = 0.0;
   last_missed_step_m_ = 0.0;
@@ -1214,6 +1222,12 @@ void RobustController::tickRegrasp(double t) {
   }
 }
 
+namespace {
+/// The lift's steps (RobustController::sub_ in kLift): the balance probe up, holding still to
+/// weigh, setting the object down for a balance move, and the rest of the lift.
+enum LiftStep { kLiftProbe = 0, kLiftWeigh, kLiftSetDown, kLiftRest };
+}  // namespace
+
 void RobustController::tickForceAdapt(double t) {
   enum { kStart = 0, kRamp, kRelieveOpen, kRelieveClose };
   const HandGeometry& g = cfg_.geometry;
@@ -1309,20 +1323,89 @@ void RobustController::tickForceAdapt(double t) {
     // rolls the contact toward the fingertip and off the object; a small margin still lets the
     // pad follow the object settling into the grasp under its weight.
     for (int f = 0; f < kNumFingers; ++f) hand_cmd_.finger_position_rad[f] = liftFingerTarget(f);
-    Pose up = commanded_;
-    up.position_m.z() += cfg_.lift_height_m;
-    moveTo(up, t, cfg_.lift_speed_m_s);
     lost_since_s_ = -1.0;
+    lift_start_ = commanded_;
     enter(Phase::kLift, t);
+    if (balance_moves_ < cfg_.max_balance_moves) {
+      Pose up = commanded_;
+      up.position_m.z() += cfg_.balance_probe_m;
+      moveTo(up, t, cfg_.approach_speed_m_s);
+      sub_ = kLiftProbe;
+    } else {
+      liftTheRest(t);
+    }
   }
 }
 
+void RobustController::liftTheRest(double t) {
+  Pose up = lift_start_;
+  up.position_m.z() += cfg_.lift_height_m;
+  moveTo(up, t, cfg_.lift_speed_m_s);
+  sub_ = kLiftRest;
+}
+
 void RobustController::tickLift(double t) {
-  if (!motion_.finished(t)) return;
-  commanded_ = motion_.target();
-  enter(Phase::kEvaluate, t);
-  contact_acc_ = Wrench{};
-  contact_samples_ = 0;
+  if (!motion_.finished(t)) {
+    sub_start_s_ = t;
+    return;
+  }
+  switch (sub_) {
+    case kLiftProbe:
+      commanded_ = motion_.target();
+      contact_acc_ = Wrench{};
+      contact_samples_ = 0;
+      sub_ = kLiftWeigh;
+      return;
+    case kLiftWeigh: {
+      if (t - sub_start_s_ < cfg_.balance_settle_s) return;
+      contact_acc_.force_n += taredForce();
+      contact_acc_.torque_nm += taredTorque();
+      ++contact_samples_;
+      if (t - sub_start_s_ < cfg_.balance_settle_s + cfg_.balance_average_s) return;
+      // The object tips about the line through its contacts, so the wrench is taken about the
+      // contacts' centre c (on the palm axis at the pads' mean depth; the sensor sits on that
+      // axis palm_thickness_m behind the palm face, its axes the palm's): tau_c = tau - c x F.
+      // The weight's line of action then passes c at r = F x tau_c / |F|^2 (tau_c = r x F; the
+      // same whichever sign the sensor reports both in), and r.x() is how far along hand X.
+      const Eigen::Vector3d f = contact_acc_.force_n / contact_samples_;
+      double pad_z = 0.0;
+      for (int k = 0; k < kNumFingers; ++k) pad_z += padPoint(k).z() / kNumFingers;
+      const Eigen::Vector3d c(0.0, 0.0, pad_z + cfg_.geometry.palm_thickness_m);
+      const Eigen::Vector3d tau = contact_acc_.torque_nm / contact_samples_ - c.cross(f);
+      const double carried = (commanded_.orientation * f).z();
+      const double lever_x = f.cross(tau).x() / std::max(f.squaredNorm(), 1e-12);
+      contact_acc_ = Wrench{};
+      contact_samples_ = 0;
+      // Only with hand X level: tilted, the offset along it also holds the object's unknown
+      // depth below the contacts (a tall cylinder held upright reads as off centre).
+      const double x_slope = std::abs((commanded_.orientation * Eigen::Vector3d::UnitX()).z());
+      if (carried >= cfg_.min_lifted_weight_n && std::isfinite(lever_x) &&
+          x_slope <= std::sin(cfg_.balance_max_tilt_rad) &&
+          std::abs(lever_x) > cfg_.balance_tolerance_m &&
+          balance_moves_ < cfg_.max_balance_moves) {
+        ++balance_moves_;
+        regrasp_target_ = offsetInHandFrame(lift_start_, Eigen::Vector3d(lever_x, 0, 0));
+        moveTo(lift_start_, t, cfg_.approach_speed_m_s);
+        sub_ = kLiftSetDown;
+        return;
+      }
+      liftTheRest(t);
+      return;
+    }
+    case kLiftSetDown: {
+      commanded_ = lift_start_;
+      const Pose target = regrasp_target_;
+      enter(Phase::kCentre, t);
+      ++status_.counters.centring_moves;
+      startRegrasp(RegraspReason::kCentre, target, t);
+      return;
+    }
+    default:  // kLiftRest
+      commanded_ = motion_.target();
+      enter(Phase::kEvaluate, t);
+      contact_acc_ = Wrench{};
+      contact_samples_ = 0;
+  }
 }
 
 void RobustController::tickEvaluate(double t) {

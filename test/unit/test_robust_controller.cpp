@@ -148,6 +148,9 @@ struct Scenario {
   double hand_weight_n = 11.8;
   double object_weight_n = 2.0;
   double lift_clear_m = 0.03;  ///< palm this far above the object's top: it left the table
+  /// Where the carried object's weight acts, along the start pose's hand X (m): the palm
+  /// moving along X moves the grasp over it.
+  double object_com_x_m = 0.0;
   /// > 0: the object never leaves the table; fingers slide on it and the wrist reads their
   /// friction, this much, along the palm's last vertical motion (up: as extra weight).
   double drag_only_n = 0.0;
@@ -205,10 +208,15 @@ class FakeRobot {
           0, 0, s_.hand_weight_n + (carrying_ ? s_.object_weight_n : 0.0) + drag_n_);
       w.wrench.force_n = palm_.orientation.inverse() * world_support + s_.ft_bias_n +
                          Eigen::Vector3d(0, 0, push_ + ring_n_) + noise3(s_.force_noise_n);
-      // A push Fz at hand x = d reads as torque_y = -d * Fz.
-      w.wrench.torque_nm =
-          s_.ft_bias_nm + Eigen::Vector3d(lever_y_now_ * push_, -lever_now_ * push_, 0) +
-          noise3(s_.torque_noise_nm);
+      // A push Fz at hand x = d reads as torque_y = -d * Fz; so does a carried weight.
+      const double weight_z =
+          carrying_ ? (palm_.orientation.inverse() * Eigen::Vector3d(0, 0, s_.object_weight_n)).z()
+                    : 0.0;
+      const double com_x = s_.object_com_x_m - handFrameDelta(s_.start_pose, palm_).x();
+      w.wrench.torque_nm = s_.ft_bias_nm +
+                           Eigen::Vector3d(lever_y_now_ * push_,
+                                           -lever_now_ * push_ - com_x * weight_z, 0) +
+                           noise3(s_.torque_noise_nm);
       garble(w.wrench.force_n.z());
       garble(w.wrench.torque_nm.y());
       in.wrist = w;
@@ -579,6 +587,14 @@ Scenario adductionScenario() {
   s.adduction_drift_rad = 8.0 * kDeg;
   return s;
 }
+/// The weight hangs com_x_m along hand X from the palm centre (balance, ours).
+Scenario offCentreAlongXScenario(double com_x_m) {
+  Scenario s = happyScenario();
+  s.object_com_x_m = com_x_m;
+  s.lift_clear_m = 0.005;  // the probe's 10 mm already carries the object
+  return s;
+}
+
 /// After the lateral move of the finger-missed reflex the thumb finds the object too.
 void thumbFindsObjectAfterLateralMove(Harness& h) {
   const Eigen::Vector3d d = handFrameDelta(h.goal.start_pose, h.robot.palm());
@@ -655,6 +671,7 @@ TEST(RobustTransitions, EveryScenarioOnlyMakesLegalChanges) {
       {"object lost", objectLostScenario, nullptr},
       {"finger missed", fingerMissedScenario, thumbFindsObjectAfterLateralMove},
       {"adduction", adductionScenario, nullptr},
+      {"weight off centre along X", [] { return offCentreAlongXScenario(0.06); }, nullptr},
       {"wrist cut", cutAt(kWristStream, 2.0), nullptr},
       {"hand cut", cutAt(kHandStream, 2.0), nullptr},
       {"tactile cut", cutAt(kTactileStream, 2.0), nullptr},
@@ -779,6 +796,82 @@ TEST(RobustEvaluate, NoRestartWhenTheBudgetIsZero) {
   EXPECT_EQ(h.ctrl.status().outcome, Outcome::kNotLifted) << h.ctrl.status().message;
   EXPECT_EQ(h.count(Phase::kLift), 1) << join(h.phaseNames());
   EXPECT_EQ(h.count(Phase::kTare), 1) << join(h.phaseNames());
+}
+
+// Balance (ours): the lift rises balance_probe_m, weighs, and moves the grasp along hand X
+// over a weight that hangs off the palm centre.
+TEST(RobustBalance, AWeightOffCentreAlongXIsSetDownAndGraspedAgainOverIt) {
+  for (double com_x : {0.06, -0.045}) {
+    Harness h(offCentreAlongXScenario(com_x));
+    double first_lift_top = -1e9;  // highest palm z in the first lift
+    h.per_tick.push_back([&](Harness& hh) {
+      if (hh.ctrl.phase() == Phase::kLift && hh.count(Phase::kLift) == 1)
+        first_lift_top = std::max(first_lift_top, hh.robot.palm().position_m.z());
+    });
+    ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "");
+    ASSERT_TRUE(h.runToEnd());
+    const auto& st = h.ctrl.status();
+    EXPECT_EQ(st.outcome, Outcome::kSucceeded) << st.message << " | " << join(h.phaseNames());
+    EXPECT_TRUE(legalHistory(h.ctrl)) << join(h.phaseNames());
+    // One move: the fake's weight hangs exactly where the wrench says.
+    EXPECT_EQ(st.counters.centring_moves, 1) << com_x;
+    EXPECT_EQ(h.count(Phase::kLift), 2) << join(h.phaseNames());
+    ASSERT_EQ(h.count(Phase::kCentre), 1) << join(h.phaseNames());
+    const Pose lift2 = h.entries(Phase::kLift).back().commanded;
+    // The first lift rose only the probe's 10 mm, the object was set down where that lift
+    // began, and the second grasp is that far along X.
+    EXPECT_NEAR(first_lift_top - h.entries(Phase::kForceAdapt).front().commanded.position_m.z(),
+                h.ctrl.config().balance_probe_m, 1e-6);
+    EXPECT_NEAR(h.entries(Phase::kCentre).front().commanded.position_m.z(),
+                h.entries(Phase::kForceAdapt).front().commanded.position_m.z(), 1e-9);
+    EXPECT_NEAR(handFrameDelta(h.goal.start_pose, lift2).x(), com_x, 2e-3) << com_x;
+    EXPECT_TRUE(h.robot.carrying());
+  }
+}
+
+TEST(RobustBalance, NoMoveWithinTheToleranceWithHandXTiltedOrWithoutABudget) {
+  struct Case {
+    const char* name;
+    double com_x;
+    double tilt_about_y_deg;
+    int budget;
+  };
+  const Case cases[] = {
+      {"within the tolerance", 0.008, 0.0, 4},
+      {"hand X tilted 10 deg", 0.06, 10.0, 4},
+      {"no budget", 0.06, 0.0, 0},
+  };
+  for (const Case& c : cases) {
+    Scenario s = offCentreAlongXScenario(c.com_x);
+    s.start_pose.orientation =
+        s.start_pose.orientation * Eigen::AngleAxisd(c.tilt_about_y_deg * kDeg, Eigen::Vector3d::UnitY());
+    RobustConfig cfg;
+    cfg.max_balance_moves = c.budget;
+    Harness h(s, cfg);
+    // The palm's height over the lift's first 0.2 s (the probe takes 0.25 s at 0.04 m/s).
+    double early_top = -1e9;
+    double lift_entered_s = -1.0;
+    h.per_tick.push_back([&](Harness& hh) {
+      if (hh.ctrl.phase() != Phase::kLift) return;
+      if (lift_entered_s < 0.0) lift_entered_s = hh.now();
+      if (hh.now() - lift_entered_s < 0.2)
+        early_top = std::max(early_top, hh.robot.palm().position_m.z());
+    });
+    ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "");
+    ASSERT_TRUE(h.runToEnd());
+    const auto& st = h.ctrl.status();
+    EXPECT_EQ(st.outcome, Outcome::kSucceeded) << c.name << ": " << st.message;
+    EXPECT_EQ(st.counters.centring_moves, 0) << c.name;
+    EXPECT_EQ(h.count(Phase::kLift), 1) << c.name << ": " << join(h.phaseNames());
+    EXPECT_EQ(h.count(Phase::kCentre), 0) << c.name;
+    // With a budget the lift first rises 10 mm at approach speed (8 mm in 0.2 s); without
+    // one it goes straight up at lift speed (more than 20 mm in 0.2 s).
+    const double rise = early_top - h.entries(Phase::kForceAdapt).front().commanded.position_m.z();
+    if (c.budget == 0)
+      EXPECT_GT(rise, 0.02) << c.name;
+    else
+      EXPECT_LE(rise, h.ctrl.config().balance_probe_m + 1e-9) << c.name;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -74,8 +74,12 @@ TEST(SimOptions, EachOptionInBothForms) {
     EXPECT_EQ(parseOk(opt("--seed", "18446744073709551615")).seed, 18446744073709551615ULL);
     EXPECT_DOUBLE_EQ(parseOk(opt("--duration", "12.5")).duration_s, 12.5);
     EXPECT_DOUBLE_EQ(parseOk(opt("--duration", "0")).duration_s, 0.0);
-    EXPECT_DOUBLE_EQ(parseOk(opt("--pad-patch", "0.005")).pad_patch_m, 0.005);
+    EXPECT_DOUBLE_EQ(parseOk(opt("--pad-patch", "0.003")).pad_patch_m, 0.003);
+    EXPECT_DOUBLE_EQ(parseOk(opt("--pad-patch", "0")).pad_patch_m, 0.0);  // the flat pads
   }
+  // Without --pad-patch: the sim's default, the 5 mm patch.
+  EXPECT_DOUBLE_EQ(SimOptions{}.pad_patch_m, 0.005);
+  EXPECT_DOUBLE_EQ(withOptions(SimParams{}, SimOptions{}).physics.pad_patch_radius_m, 0.005);
 }
 
 TEST(SimOptions, Flags) {
@@ -258,12 +262,13 @@ TEST(SimParams, HashStableAndSensitive) {
   p.sensors.noise = false;
   EXPECT_NE(p.hash(), base);
 
-  // Off (0, the default) it is not hashed, so results filed before it keep their hash (the one
-  // docs/results/paper was made with).
-  EXPECT_EQ(SimParams{}.hash(), 0xbe5de716dd51855eull);
+  // The default 5 mm patch is hashed (docs/results/paper); off (0, the flat pads) it is not,
+  // so results filed with the flat pads keep their hash (docs/results/flat_pads).
+  EXPECT_EQ(SimParams{}.hash(), 0x28af0aea3d569f6eull);
   p = SimParams{};
-  p.physics.pad_patch_radius_m = 0.005;
+  p.physics.pad_patch_radius_m = 0.0;
   EXPECT_NE(p.hash(), base);
+  EXPECT_EQ(p.hash(), 0xbe5de716dd51855eull);
 
   p = SimParams{};
   p.sensors.tactile_rows = 13;

@@ -300,7 +300,12 @@ TEST(SimTactile, APressOnAFingertipLightsTheCellsUnderIt) {
 }
 
 TEST(SimGrasp, HandClosedOnBox2At10NLiftsAndHoldsItFor10s) {
-  SimWorld w(SimParams{}, 5);
+  // The flat pads (the default until session 10). With the 5 mm pad patch, closed this low,
+  // F3 meets the box first and pushes it out from between F1 and F2 (measured: box2 moved
+  // 86 mm along -Y and every finger closed on nothing); the next test closes higher.
+  SimParams flat_pads;
+  flat_pads.physics.pad_patch_radius_m = 0.0;
+  SimWorld w(flat_pads, 5);
   const auto& box = catalog().get("box2");
   // Palm 125 mm above the table: the fingertips reach round the 35 mm box near its base.
   const double palm_z = 0.125;
@@ -333,29 +338,64 @@ TEST(SimGrasp, HandClosedOnBox2At10NLiftsAndHoldsItFor10s) {
                                           std::to_string(tip[2]));
 }
 
-/// box2 closed on at 1 N m and lifted 0.15 m, as in the test above, then `hold_s` more.
-void closeLiftAndHold(SimWorld& w, double hold_s) {
+TEST(SimGrasp, WithThePadPatchBox2ClosedOnHigherIsLiftedAndHeldFor10s) {
+  SimWorld w(SimParams{}, 5);  // the default 5 mm pad patch
+  ASSERT_GT(SimParams{}.physics.pad_patch_radius_m, 0.0);
   const auto& box = catalog().get("box2");
-  w.reset(box, SimWorld::restingPose(box, 0, 0, 0), SimWorld::palmDownPose({0, 0, 0.125}, 0), 5);
+  // Palm 130 mm above the table: the pads meet the box's sides, not its lower edges.
+  const double palm_z = 0.13;
+  w.reset(box, SimWorld::restingPose(box, 0, 0, 0), SimWorld::palmDownPose({0, 0, palm_z}, 0), 5);
   run(w, 0.2);
   w.setHandCommand(closeAll(1.0));
   run(w, 2.0);
   WristCommand lift;
   lift.mode = WristCommand::Mode::kPose;
-  lift.target = SimWorld::palmDownPose({0, 0, 0.275}, 0);
+  lift.target = SimWorld::palmDownPose({0, 0, palm_z + 0.15}, 0);
+  lift.max_linear_speed_m_s = 0.1;
+  w.setWristCommand(lift);
+  run(w, 2.5);
+  const auto held = w.groundTruth();
+  EXPECT_GT(held.world_T_object.position_m.z() - 0.5 * box.height(), 0.10);
+  const Eigen::Vector3d rel0 = objectInPalm(held);
+  run(w, 10.0);
+  const auto end = w.groundTruth();
+  EXPECT_GT(end.world_T_object.position_m.z() - 0.5 * box.height(), 0.10);
+  EXPECT_LT((objectInPalm(end) - rel0).norm(), 0.002);
+  const auto& tip = end.true_fingertip_force_n;
+  for (int f = 0; f < 3; ++f) EXPECT_GT(tip[f], 1.0) << "F" << f + 1;
+  RecordProperty("fingertip_force_n", std::to_string(tip[0]) + "," + std::to_string(tip[1]) + "," +
+                                          std::to_string(tip[2]));
+}
+
+/// box2 closed on at 1 N m with the palm palm_z above the table and lifted 0.15 m, as in the
+/// tests above, then `hold_s` more.
+void closeLiftAndHold(SimWorld& w, double hold_s, double palm_z = 0.13) {
+  const auto& box = catalog().get("box2");
+  w.reset(box, SimWorld::restingPose(box, 0, 0, 0), SimWorld::palmDownPose({0, 0, palm_z}, 0),
+          5);
+  run(w, 0.2);
+  w.setHandCommand(closeAll(1.0));
+  run(w, 2.0);
+  WristCommand lift;
+  lift.mode = WristCommand::Mode::kPose;
+  lift.target = SimWorld::palmDownPose({0, 0, palm_z + 0.15}, 0);
   lift.max_linear_speed_m_s = 0.1;
   w.setWristCommand(lift);
   run(w, 2.5 + hold_s);
 }
 
 TEST(SimWeld, AHandHeldStillOnAnObjectIsWeldedAndReadsAsTheJointedOne) {
+  // With either pad contact model (each closed where it holds box2, SimGrasp above).
+  for (const auto& [patch_m, palm_z] : {std::pair<double, double>{0.005, 0.13}, {0.0, 0.125}}) {
+  SCOPED_TRACE("pad patch " + std::to_string(patch_m));
   SimParams welding = quietParams();
   welding.physics.weld_still_hand = true;
-  SimParams jointed = quietParams();
+  welding.physics.pad_patch_radius_m = patch_m;
+  SimParams jointed = welding;
   jointed.physics.weld_still_hand = false;
   SimWorld a(welding, 5), b(jointed, 5);
-  closeLiftAndHold(a, 3.0);
-  closeLiftAndHold(b, 3.0);
+  closeLiftAndHold(a, 3.0, palm_z);
+  closeLiftAndHold(b, 3.0, palm_z);
   EXPECT_TRUE(a.handWelded());
   EXPECT_FALSE(b.handWelded());
   const auto ga = a.groundTruth(), gb = b.groundTruth();
@@ -375,6 +415,7 @@ TEST(SimWeld, AHandHeldStillOnAnObjectIsWeldedAndReadsAsTheJointedOne) {
     EXPECT_NEAR(ha.fingers[f].strain_torque_nm, hb.fingers[f].strain_torque_nm, 0.03);
     EXPECT_EQ(ha.fingers[f].stalled, hb.fingers[f].stalled);
     EXPECT_EQ(ha.fingers[f].breakaway, hb.fingers[f].breakaway);
+  }
   }
 }
 

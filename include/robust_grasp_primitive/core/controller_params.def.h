@@ -58,6 +58,11 @@
   X(force_relief_open_s) \
   X(force_relief_settle_s) \
   X(lift_closing_margin_rad) \
+  X(balance_probe_m) \
+  X(balance_settle_s) \
+  X(balance_average_s) \
+  X(balance_tolerance_m) \
+  X(balance_max_tilt_rad) \
   X(min_lifted_weight_n) \
   X(evaluate_time_s) \
   X(evaluate_probe_m) \
@@ -82,6 +87,7 @@
   X(max_reflexes) \
   X(max_force_reliefs) \
   X(max_grasp_restarts) \
+  X(max_balance_moves) \
 
 #define RGP_ROBUST_BOOL_PARAMS(X) \
   X(align_about_x) \

@@ -137,6 +137,22 @@ struct RobustConfig {
   /// 35, 5 deg 34, 10 deg 33, 20 deg 30, 140 deg (the whole range: the previous behaviour) 31.
   double lift_closing_margin_rad = 2.0 * M_PI / 180.0;
 
+  // Balance (ours): where the object's weight hangs along hand X
+  /// The lift first rises balance_probe_m at approach speed and holds still; the tared wrist
+  /// wrench then gives the line the carried weight acts along. If that line passes farther
+  /// than balance_tolerance_m from the palm centre along hand X (F1/F2 side by side, across the
+  /// closing axis: a long box grasped far from its middle, which then tips out of the
+  /// fingertips), the object is set down, the fingers open a little and the palm moves that far
+  /// along X before closing again; at most max_balance_moves times in a grasp (0: no probe, the
+  /// lift goes straight up). Counted as a centring move and a regrasp.
+  double balance_probe_m = 0.01;
+  double balance_settle_s = 0.15;  ///< still this long before the wrench is read...
+  double balance_average_s = 0.1;  ///< ...then averaged this long
+  double balance_tolerance_m = 0.012;
+  /// Checked only while hand X is this level or better (see tickLift).
+  double balance_max_tilt_rad = 5.0 * M_PI / 180.0;
+  int max_balance_moves = 4;
+
   // Lift evaluation
   double min_lifted_weight_n = 0.3;  ///< the wrist must carry at least this much more
   double evaluate_time_s = 0.4;
@@ -299,6 +315,8 @@ class RobustController : public GraspController {
   void tickClose(double t);
   void tickForceAdapt(double t);
   void tickLift(double t);
+  /// The rest of the lift, from where the palm is, at lift speed.
+  void liftTheRest(double t);
   void tickEvaluate(double t);
   void tickRegrasp(double t);
 
@@ -393,6 +411,8 @@ class RobustController : public GraspController {
   int reliefs_ = 0;  ///< force reliefs in this force adaptation
   int reflexes_ = 0;
   int grasp_restarts_ = 0;
+  int balance_moves_ = 0;
+  Pose lift_start_;  ///< the palm where the lift began (balance: the object is set down there)
   Eigen::Quaterniond tare_orientation_ = Eigen::Quaterniond::Identity();  ///< palm at the tare
   double carried_up_n_ = 0.0;  ///< evaluate: what the wrist carried after the lift
   std::array<FingerView, kNumFingers> fingers_{};

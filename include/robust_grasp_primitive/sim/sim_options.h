@@ -26,7 +26,7 @@ struct SimOptions {
   double duration_s = 0.0;    ///< simulated seconds, then exit; 0 = until killed
   bool noise = true;          ///< --no-noise turns sensor noise, bias and quantisation off
   bool weld = true;           ///< --no-weld: PhysicsParams::weld_still_hand off
-  double pad_patch_m = 0.0;   ///< --pad-patch M: PhysicsParams::pad_patch_radius_m
+  double pad_patch_m = PhysicsParams{}.pad_patch_radius_m;  ///< --pad-patch M (0: flat pads)
   bool verbose = false;       ///< --verbose prints a line per simulated second
   FaultSpec faults;           ///< --faults SPEC (sim/faults.h); empty = none
   bool help = false;

@@ -33,14 +33,14 @@ struct PhysicsParams {
   double hard_contact_damping_n_s_m = 400.0;
   double pad_friction = 1.0;         ///< elastomer pads: used as min(pad, object) per contact
   double table_friction = 0.5;       ///< used as min(table, object)
-  /// 0 (default): a distal pad touching the object makes the pad box's own contacts (up to
-  /// max_contacts_per_pair over the flat pad), which resist twisting about the contact normal
-  /// like a rigid patch as large as the pad. > 0: one contact per pad and object, at the
-  /// depth-weighted centre of those, with spinning friction (3 pi / 16) mu a for a contact
-  /// patch of this radius a (a soft convex fingertip, as the BarrettHand's, on a flat face;
-  /// docs/sim_parameters.md, "Pad contact"). Hashed only when > 0. Our choice to offer; not yet
-  /// the default.
-  double pad_patch_radius_m = 0.0;
+  /// > 0 (default 5 mm, since session 10): one contact per distal pad and object, at the
+  /// depth-weighted centre of the pad box's contacts, with spinning friction (3 pi / 16) mu a
+  /// for a contact patch of this radius a (a soft convex fingertip, as the BarrettHand's, on a
+  /// flat face; docs/sim_parameters.md, "Pad contact"; the radius is our choice). 0: the pad
+  /// box's own contacts (up to max_contacts_per_pair over the flat pad), which resist twisting
+  /// about the contact normal like a rigid patch as large as the pad (the default before
+  /// session 10). Hashed only when > 0, so flat-pad results keep their hash.
+  double pad_patch_radius_m = 0.005;
   /// While nothing in the hand can move (every motor holding or blocked, every joint still),
   /// step its links as geometry of the palm body, without the eight hinges in the LCP: the
   /// same hand held rigid by its worm gears, about 4x faster to step closed on an object
