@@ -50,6 +50,7 @@ robust:
   finger_closed_rad: 2.234021442552742
   contact_tactile_n: 0.25
   contact_strain_nm: 0.05
+  regrasp_max_push_n: 20.0
   open_step_rad: 0.2617993877991494
   inward_pad_rad: 1.0471975511965976
   enclosing_pad_rad: 1.5707963267948966

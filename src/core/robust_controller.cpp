@@ -89,6 +89,7 @@ std::string RobustConfig::validate() const {
       {"force_relief_open_s", force_relief_open_s, 1e-3, 2.0},
       {"force_relief_settle_s", force_relief_settle_s, 1e-3, 2.0},
       {"lift_closing_margin_rad", lift_closing_margin_rad, 0.0, geometry.proximal_max_rad},
+      {"regrasp_max_push_n", regrasp_max_push_n, 0.1, 200.0},
       {"balance_probe_m", balance_probe_m, 1e-3, 0.1},
       {"balance_settle_s", balance_settle_s, 0.0, 5.0},
       {"balance_average_s", balance_average_s, 1e-3, 5.0},
@@ -1194,6 +1195,8 @@ void RobustController::tickRegrasp(double t) {
       }
       sub_ = kOpening;
       sub_start_s_ = t;
+      regrasp_backed_m_ = 0.0;
+      last_push_s_ = -1.0;
       return;
     }
     case kOpening: {
@@ -1210,6 +1213,21 @@ void RobustController::tickRegrasp(double t) {
       return;
     }
     case kMove:
+      // A correction's move goes along the hand's axes, so with the hand tilted a move along
+      // hand Y also goes down and can drive the fingertips into the table. Pushed back harder
+      // than regrasp_max_push_n, the rest of the move goes backoff_m further back along the
+      // approach axis (at most once per 0.1 s, max_retreat_m in all).
+      if (!far_move && approachPush() > cfg_.regrasp_max_push_n &&
+          regrasp_backed_m_ + cfg_.backoff_m <= cfg_.max_retreat_m &&
+          t - last_push_s_ > 0.1) {
+        last_push_s_ = t;
+        regrasp_backed_m_ += cfg_.backoff_m;
+        ++status_.counters.table_retreats;
+        commanded_ = motion_.setpoint(t);
+        regrasp_target_ = offsetInHandFrame(regrasp_target_, Eigen::Vector3d(0, 0, -cfg_.backoff_m));
+        moveTo(regrasp_target_, t, cfg_.approach_speed_m_s);
+        return;
+      }
       if (!motion_.finished(t)) return;
       commanded_ = regrasp_target_;
       if (regrasp_reason_ == RegraspReason::kFingerMissed ||

@@ -739,6 +739,56 @@ TEST(RobustHappyPath, AlignedPalmThreeFingersWeightAfterLiftSucceeds) {
   EXPECT_TRUE(h.robot.carrying());
 }
 
+TEST(RobustRegrasp, ACorrectionsMovePushedBackHardGoesOnFurtherBack) {
+  // The parallel-face check's regrasp moves the palm 5 mm back. Here the wrist is pushed back
+  // 30 N (fingertips driven into the table) while the palm is less than 12 mm back from where
+  // the regrasp began: the move goes 5 mm further back per 0.1 s until the push is gone.
+  Harness h(happyScenario());
+  double regrasp_z = -1.0;  // palm height (world) when the first regrasp began
+  h.per_tick.push_back([&](Harness& hh) {
+    if (regrasp_z < 0.0 && hh.ctrl.phase() == Phase::kRegrasp)
+      regrasp_z = hh.robot.palm().position_m.z();
+  });
+  h.in_filter = [&](rgp::SensorInputs& in) {
+    const bool below = regrasp_z >= 0.0 && h.robot.palm().position_m.z() < regrasp_z + 0.012;
+    if (in.wrist && h.ctrl.phase() == Phase::kRegrasp && h.count(Phase::kRegrasp) == 1 && below)
+      in.wrist->wrench.force_n.z() += 30.0;
+  };
+  ASSERT_EQ(h.start(robustGoal(h.robot.scenario())), "");
+  ASSERT_TRUE(h.runToEnd());
+  const auto& st = h.ctrl.status();
+  EXPECT_EQ(st.outcome, Outcome::kSucceeded) << st.message << " | " << join(h.phaseNames());
+  EXPECT_TRUE(legalHistory(h.ctrl)) << join(h.phaseNames());
+  ASSERT_GE(h.count(Phase::kClose), 2) << join(h.phaseNames());
+  // The close after the regrasp began clear of the push, in whole backoff_m steps further back
+  // than planned, and not much further than needed (each new plan starts slowly: several steps
+  // pass before the palm is clear).
+  const double z_close = h.entries(Phase::kClose)[1].commanded.position_m.z();
+  const double steps =
+      (z_close - regrasp_z - h.ctrl.config().parallel_backoff_m) / h.ctrl.config().backoff_m;
+  EXPECT_GE(z_close - regrasp_z, 0.012) << join(h.phaseNames());
+  EXPECT_LT(z_close - regrasp_z, 0.035);
+  EXPECT_NEAR(steps, std::round(steps), 1e-6);
+  EXPECT_GE(st.counters.table_retreats, static_cast<int>(std::round(steps)));
+
+  // Below regrasp_max_push_n the move is not changed.
+  Harness g(happyScenario());
+  double g_regrasp_z = -1.0;
+  g.per_tick.push_back([&](Harness& gg) {
+    if (g_regrasp_z < 0.0 && gg.ctrl.phase() == Phase::kRegrasp)
+      g_regrasp_z = gg.robot.palm().position_m.z();
+  });
+  g.in_filter = [&](rgp::SensorInputs& in) {
+    if (in.wrist && g.ctrl.phase() == Phase::kRegrasp && g.count(Phase::kRegrasp) == 1)
+      in.wrist->wrench.force_n.z() += 0.5 * g.ctrl.config().regrasp_max_push_n;
+  };
+  ASSERT_EQ(g.start(robustGoal(g.robot.scenario())), "");
+  ASSERT_TRUE(g.runToEnd());
+  ASSERT_GE(g.count(Phase::kClose), 2);
+  EXPECT_NEAR(g.entries(Phase::kClose)[1].commanded.position_m.z() - g_regrasp_z,
+              g.ctrl.config().parallel_backoff_m, 1e-6);
+}
+
 TEST(RobustEvaluate, FingersSlidingOnAnObjectLeftOnTheTableIsNotALift) {
   // Going up, the fingers' friction on the object reads like carried weight; after moving
   // down it pushes the other way. The controller must not report SUCCEEDED.

@@ -40,6 +40,7 @@
   X(contact_tactile_n) \
   X(contact_strain_nm) \
   X(open_step_rad) \
+  X(regrasp_max_push_n) \
   X(inward_pad_rad) \
   X(enclosing_pad_rad) \
   X(inward_max_push_n) \

@@ -89,6 +89,9 @@ struct RobustConfig {
   double contact_strain_nm = 0.05;             ///< tared strain torque that counts as contact (the
                                                ///< distal link's own weight reads up to ~0.03)
   double open_step_rad = 15.0 * M_PI / 180.0;  ///< "opens a little" for regrasps
+  /// A correction's move pushed back harder than this (fingertips driven into the table)
+  /// goes on backoff_m further back along the approach axis (RobustController::tickRegrasp).
+  double regrasp_max_push_n = 20.0;
   /// Proximal + distal angle beyond which a pad faces inward (grasping), not down (table).
   double inward_pad_rad = 60.0 * M_PI / 180.0;
   /// ...but below enclosing_pad_rad only while the wrist push stays under inward_max_push_n
@@ -394,6 +397,7 @@ class RobustController : public GraspController {
   double stopped_since_s_ = -1.0;
   double last_restart_s_ = 0.0;
   double retreat_total_m_ = 0.0;
+  double regrasp_backed_m_ = 0.0;  ///< regrasp: how far a correction's move went back
   double close_spread_start_rad_ = 0.0;
   RegraspReason regrasp_reason_ = RegraspReason::kParallel;
   Pose regrasp_target_;
