@@ -1224,7 +1224,8 @@ void RobustController::tickRegrasp(double t) {
         regrasp_backed_m_ += cfg_.backoff_m;
         ++status_.counters.table_retreats;
         commanded_ = motion_.setpoint(t);
-        regrasp_target_ = offsetInHandFrame(regrasp_target_, Eigen::Vector3d(0, 0, -cfg_.backoff_m));
+        regrasp_target_ =
+            offsetInHandFrame(regrasp_target_, Eigen::Vector3d(0, 0, -cfg_.backoff_m));
         moveTo(regrasp_target_, t, cfg_.approach_speed_m_s);
         return;
       }

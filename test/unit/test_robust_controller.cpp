@@ -894,7 +894,8 @@ TEST(RobustBalance, NoMoveWithinTheToleranceWithHandXTiltedOrWithoutABudget) {
   for (const Case& c : cases) {
     Scenario s = offCentreAlongXScenario(c.com_x);
     s.start_pose.orientation =
-        s.start_pose.orientation * Eigen::AngleAxisd(c.tilt_about_y_deg * kDeg, Eigen::Vector3d::UnitY());
+        s.start_pose.orientation *
+        Eigen::AngleAxisd(c.tilt_about_y_deg * kDeg, Eigen::Vector3d::UnitY());
     RobustConfig cfg;
     cfg.max_balance_moves = c.budget;
     Harness h(s, cfg);

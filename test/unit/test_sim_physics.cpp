@@ -299,77 +299,10 @@ TEST(SimTactile, APressOnAFingertipLightsTheCellsUnderIt) {
   EXPECT_GT(frame.normalForceN(2), 0.5 * w.groundTruth().true_fingertip_force_n[2]);
 }
 
-TEST(SimGrasp, HandClosedOnBox2At10NLiftsAndHoldsItFor10s) {
-  // The flat pads (the default until session 10). With the 5 mm pad patch, closed this low,
-  // F3 meets the box first and pushes it out from between F1 and F2 (measured: box2 moved
-  // 86 mm along -Y and every finger closed on nothing); the next test closes higher.
-  SimParams flat_pads;
-  flat_pads.physics.pad_patch_radius_m = 0.0;
-  SimWorld w(flat_pads, 5);
-  const auto& box = catalog().get("box2");
-  // Palm 125 mm above the table: the fingertips reach round the 35 mm box near its base.
-  const double palm_z = 0.125;
-  w.reset(box, SimWorld::restingPose(box, 0, 0, 0), SimWorld::palmDownPose({0, 0, palm_z}, 0), 5);
-  run(w, 0.2);
-  // A 1.0 N m proximal limit: after breakaway, 0.75 N m at the distal joint, i.e. about 10 N
-  // at the fingertips once F1 and F2 share the load against F3 (checked below).
-  w.setHandCommand(closeAll(1.0));
-  run(w, 2.0);
-  WristCommand lift;
-  lift.mode = WristCommand::Mode::kPose;
-  lift.target = SimWorld::palmDownPose({0, 0, palm_z + 0.15}, 0);
-  lift.max_linear_speed_m_s = 0.1;
-  w.setWristCommand(lift);
-  run(w, 2.5);
-  const auto held = w.groundTruth();
-  EXPECT_GT(held.world_T_object.position_m.z() - 0.5 * box.height(), 0.10);
-  const Eigen::Vector3d rel0 = objectInPalm(held);
-  run(w, 10.0);
-  const auto end = w.groundTruth();
-  EXPECT_GT(end.world_T_object.position_m.z() - 0.5 * box.height(), 0.10);
-  EXPECT_LT((objectInPalm(end) - rel0).norm(), 0.002);
-  const auto& tip = end.true_fingertip_force_n;
-  for (int f = 0; f < 3; ++f) EXPECT_GT(tip[f], 1.0) << "F" << f + 1;
-  // F3 alone opposes F1 + F2, so it carries about their sum; the grip is about 10 N per side
-  // or more.
-  EXPECT_GT(tip[0] + tip[1], 8.0);
-  EXPECT_GT(tip[2], 8.0);
-  RecordProperty("fingertip_force_n", std::to_string(tip[0]) + "," + std::to_string(tip[1]) + "," +
-                                          std::to_string(tip[2]));
-}
-
-TEST(SimGrasp, WithThePadPatchBox2ClosedOnHigherIsLiftedAndHeldFor10s) {
-  SimWorld w(SimParams{}, 5);  // the default 5 mm pad patch
-  ASSERT_GT(SimParams{}.physics.pad_patch_radius_m, 0.0);
-  const auto& box = catalog().get("box2");
-  // Palm 130 mm above the table: the pads meet the box's sides, not its lower edges.
-  const double palm_z = 0.13;
-  w.reset(box, SimWorld::restingPose(box, 0, 0, 0), SimWorld::palmDownPose({0, 0, palm_z}, 0), 5);
-  run(w, 0.2);
-  w.setHandCommand(closeAll(1.0));
-  run(w, 2.0);
-  WristCommand lift;
-  lift.mode = WristCommand::Mode::kPose;
-  lift.target = SimWorld::palmDownPose({0, 0, palm_z + 0.15}, 0);
-  lift.max_linear_speed_m_s = 0.1;
-  w.setWristCommand(lift);
-  run(w, 2.5);
-  const auto held = w.groundTruth();
-  EXPECT_GT(held.world_T_object.position_m.z() - 0.5 * box.height(), 0.10);
-  const Eigen::Vector3d rel0 = objectInPalm(held);
-  run(w, 10.0);
-  const auto end = w.groundTruth();
-  EXPECT_GT(end.world_T_object.position_m.z() - 0.5 * box.height(), 0.10);
-  EXPECT_LT((objectInPalm(end) - rel0).norm(), 0.002);
-  const auto& tip = end.true_fingertip_force_n;
-  for (int f = 0; f < 3; ++f) EXPECT_GT(tip[f], 1.0) << "F" << f + 1;
-  RecordProperty("fingertip_force_n", std::to_string(tip[0]) + "," + std::to_string(tip[1]) + "," +
-                                          std::to_string(tip[2]));
-}
-
-/// box2 closed on at 1 N m with the palm palm_z above the table and lifted 0.15 m, as in the
-/// tests above, then `hold_s` more.
-void closeLiftAndHold(SimWorld& w, double hold_s, double palm_z = 0.13) {
+/// box2 resting under the palm palm_z above the table, closed on at 1.0 N m (after breakaway,
+/// 0.75 N m at the distal joint, i.e. about 10 N at the fingertips once F1 and F2 share the
+/// load against F3), then lifted 0.15 m at 0.1 m/s; returns 2.5 s into the lift.
+void closeAndLiftBox2(SimWorld& w, double palm_z) {
   const auto& box = catalog().get("box2");
   w.reset(box, SimWorld::restingPose(box, 0, 0, 0), SimWorld::palmDownPose({0, 0, palm_z}, 0),
           5);
@@ -381,41 +314,91 @@ void closeLiftAndHold(SimWorld& w, double hold_s, double palm_z = 0.13) {
   lift.target = SimWorld::palmDownPose({0, 0, palm_z + 0.15}, 0);
   lift.max_linear_speed_m_s = 0.1;
   w.setWristCommand(lift);
-  run(w, 2.5 + hold_s);
+  run(w, 2.5);
+}
+
+/// After closeAndLiftBox2: box2 is off the table, and 10 s later still is, without creeping
+/// in the palm, pressed by every finger. Returns the fingertip forces at the end.
+std::array<double, rgp::kNumFingers> expectBox2HeldFor10s(SimWorld& w) {
+  const auto& box = catalog().get("box2");
+  const auto held = w.groundTruth();
+  EXPECT_GT(held.world_T_object.position_m.z() - 0.5 * box.height(), 0.10);
+  const Eigen::Vector3d rel0 = objectInPalm(held);
+  run(w, 10.0);
+  const auto end = w.groundTruth();
+  EXPECT_GT(end.world_T_object.position_m.z() - 0.5 * box.height(), 0.10);
+  EXPECT_LT((objectInPalm(end) - rel0).norm(), 0.002);
+  const auto& tip = end.true_fingertip_force_n;
+  for (int f = 0; f < 3; ++f) EXPECT_GT(tip[f], 1.0) << "F" << f + 1;
+  return tip;
+}
+
+TEST(SimGrasp, HandClosedOnBox2At10NLiftsAndHoldsItFor10s) {
+  // The flat pads (the default until session 10). With the 5 mm pad patch, closed this low,
+  // F3 meets the box first and pushes it out from between F1 and F2 (measured: box2 moved
+  // 86 mm along -Y and every finger closed on nothing); the next test closes higher.
+  SimParams flat_pads;
+  flat_pads.physics.pad_patch_radius_m = 0.0;
+  SimWorld w(flat_pads, 5);
+  // Palm 125 mm above the table: the fingertips reach round the 35 mm box near its base.
+  closeAndLiftBox2(w, 0.125);
+  const auto tip = expectBox2HeldFor10s(w);
+  // F3 alone opposes F1 + F2, so it carries about their sum; the grip is about 10 N per side
+  // or more.
+  EXPECT_GT(tip[0] + tip[1], 8.0);
+  EXPECT_GT(tip[2], 8.0);
+  RecordProperty("fingertip_force_n", std::to_string(tip[0]) + "," + std::to_string(tip[1]) + "," +
+                                          std::to_string(tip[2]));
+}
+
+TEST(SimGrasp, WithThePadPatchBox2ClosedOnHigherIsLiftedAndHeldFor10s) {
+  SimWorld w(SimParams{}, 5);  // the default 5 mm pad patch
+  ASSERT_GT(SimParams{}.physics.pad_patch_radius_m, 0.0);
+  // Palm 130 mm above the table: the pads meet the box's sides, not its lower edges.
+  closeAndLiftBox2(w, 0.13);
+  const auto tip = expectBox2HeldFor10s(w);
+  RecordProperty("fingertip_force_n", std::to_string(tip[0]) + "," + std::to_string(tip[1]) + "," +
+                                          std::to_string(tip[2]));
+}
+
+/// closeAndLiftBox2, then `hold_s` more.
+void closeLiftAndHold(SimWorld& w, double hold_s, double palm_z = 0.13) {
+  closeAndLiftBox2(w, palm_z);
+  run(w, hold_s);
 }
 
 TEST(SimWeld, AHandHeldStillOnAnObjectIsWeldedAndReadsAsTheJointedOne) {
   // With either pad contact model (each closed where it holds box2, SimGrasp above).
   for (const auto& [patch_m, palm_z] : {std::pair<double, double>{0.005, 0.13}, {0.0, 0.125}}) {
-  SCOPED_TRACE("pad patch " + std::to_string(patch_m));
-  SimParams welding = quietParams();
-  welding.physics.weld_still_hand = true;
-  welding.physics.pad_patch_radius_m = patch_m;
-  SimParams jointed = welding;
-  jointed.physics.weld_still_hand = false;
-  SimWorld a(welding, 5), b(jointed, 5);
-  closeLiftAndHold(a, 3.0, palm_z);
-  closeLiftAndHold(b, 3.0, palm_z);
-  EXPECT_TRUE(a.handWelded());
-  EXPECT_FALSE(b.handWelded());
-  const auto ga = a.groundTruth(), gb = b.groundTruth();
-  EXPECT_GT(ga.world_T_object.position_m.z(), 0.10);
-  // The same grasp: object in the palm within 1 mm, the wrist wrench, the grip forces, joint
-  // angles and strain gauges as the hand stepped with every joint.
-  EXPECT_LT((objectInPalm(ga) - objectInPalm(gb)).norm(), 0.001);
-  EXPECT_LT((ga.true_wrist_wrench.force_n - gb.true_wrist_wrench.force_n).norm(), 0.05);
-  EXPECT_LT((ga.true_wrist_wrench.torque_nm - gb.true_wrist_wrench.torque_nm).norm(), 0.01);
-  const auto ha = a.handState(), hb = b.handState();
-  for (int f = 0; f < rgp::kNumFingers; ++f) {
-    SCOPED_TRACE("F" + std::to_string(f + 1));
-    EXPECT_NEAR(ga.true_fingertip_force_n[f], gb.true_fingertip_force_n[f],
-                0.15 * gb.true_fingertip_force_n[f] + 0.2);
-    EXPECT_NEAR(ha.fingers[f].proximal_rad, hb.fingers[f].proximal_rad, 1e-3);
-    EXPECT_NEAR(ha.fingers[f].distal_rad, hb.fingers[f].distal_rad, 1e-3);
-    EXPECT_NEAR(ha.fingers[f].strain_torque_nm, hb.fingers[f].strain_torque_nm, 0.03);
-    EXPECT_EQ(ha.fingers[f].stalled, hb.fingers[f].stalled);
-    EXPECT_EQ(ha.fingers[f].breakaway, hb.fingers[f].breakaway);
-  }
+    SCOPED_TRACE("pad patch " + std::to_string(patch_m));
+    SimParams welding = quietParams();
+    welding.physics.weld_still_hand = true;
+    welding.physics.pad_patch_radius_m = patch_m;
+    SimParams jointed = welding;
+    jointed.physics.weld_still_hand = false;
+    SimWorld a(welding, 5), b(jointed, 5);
+    closeLiftAndHold(a, 3.0, palm_z);
+    closeLiftAndHold(b, 3.0, palm_z);
+    EXPECT_TRUE(a.handWelded());
+    EXPECT_FALSE(b.handWelded());
+    const auto ga = a.groundTruth(), gb = b.groundTruth();
+    EXPECT_GT(ga.world_T_object.position_m.z(), 0.10);
+    // The same grasp: object in the palm within 1 mm, the wrist wrench, the grip forces, joint
+    // angles and strain gauges as the hand stepped with every joint.
+    EXPECT_LT((objectInPalm(ga) - objectInPalm(gb)).norm(), 0.001);
+    EXPECT_LT((ga.true_wrist_wrench.force_n - gb.true_wrist_wrench.force_n).norm(), 0.05);
+    EXPECT_LT((ga.true_wrist_wrench.torque_nm - gb.true_wrist_wrench.torque_nm).norm(), 0.01);
+    const auto ha = a.handState(), hb = b.handState();
+    for (int f = 0; f < rgp::kNumFingers; ++f) {
+      SCOPED_TRACE("F" + std::to_string(f + 1));
+      EXPECT_NEAR(ga.true_fingertip_force_n[f], gb.true_fingertip_force_n[f],
+                  0.15 * gb.true_fingertip_force_n[f] + 0.2);
+      EXPECT_NEAR(ha.fingers[f].proximal_rad, hb.fingers[f].proximal_rad, 1e-3);
+      EXPECT_NEAR(ha.fingers[f].distal_rad, hb.fingers[f].distal_rad, 1e-3);
+      EXPECT_NEAR(ha.fingers[f].strain_torque_nm, hb.fingers[f].strain_torque_nm, 0.03);
+      EXPECT_EQ(ha.fingers[f].stalled, hb.fingers[f].stalled);
+      EXPECT_EQ(ha.fingers[f].breakaway, hb.fingers[f].breakaway);
+    }
   }
 }
 
