@@ -104,11 +104,7 @@ struct RosTrialRunner::Impl {
     for (const geometry_msgs::TransformStamped& t : msg->transforms) {
       if (t.child_frame_id != config.object_frame || t.header.frame_id != config.world_frame)
         continue;
-      Pose pose;
-      pose.position_m = Eigen::Vector3d(t.transform.translation.x, t.transform.translation.y,
-                                        t.transform.translation.z);
-      pose.orientation = Eigen::Quaterniond(t.transform.rotation.w, t.transform.rotation.x,
-                                            t.transform.rotation.y, t.transform.rotation.z);
+      const Pose pose = rio::FromRos(t);
       const double stamp = t.header.stamp.toSec();
       if (watch.awaiting_reset) {
         if (!IsResetSceneFrame(t, config.world_frame, config.object_frame, watch.setup)) continue;

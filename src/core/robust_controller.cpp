@@ -1016,6 +1016,12 @@ void RobustController::startRegrasp(RegraspReason why, const Pose& reposition, d
   ++status_.counters.regrasps;
 }
 
+void RobustController::startCentring(Pose target, double t) {
+  enter(Phase::kCentre, t);
+  ++status_.counters.centring_moves;
+  startRegrasp(RegraspReason::kCentre, target, t);
+}
+
 void RobustController::resetCorrections() {
   reflexes_ = 0;
   balance_moves_ = 0;
@@ -1152,10 +1158,7 @@ void RobustController::afterClose(double t) {
     const double offset = objectOffsetY();
     if (std::abs(offset) > cfg_.centre_tolerance_m &&
         status_.counters.centring_moves < cfg_.max_centring_moves) {
-      enter(Phase::kCentre, t);
-      ++status_.counters.centring_moves;
-      startRegrasp(RegraspReason::kCentre,
-                   offsetInHandFrame(commanded_, Eigen::Vector3d(0, offset, 0)), t);
+      startCentring(offsetInHandFrame(commanded_, Eigen::Vector3d(0, offset, 0)), t);
       return;
     }
     centring_done_ = true;
@@ -1393,8 +1396,6 @@ void RobustController::tickLift(double t) {
       const Eigen::Vector3d tau = contact_acc_.torque_nm / contact_samples_ - c.cross(f);
       const double carried = (commanded_.orientation * f).z();
       const double lever_x = f.cross(tau).x() / std::max(f.squaredNorm(), 1e-12);
-      contact_acc_ = Wrench{};
-      contact_samples_ = 0;
       // Only with hand X level: tilted, the offset along it also holds the object's unknown
       // depth below the contacts (a tall cylinder held upright reads as off centre).
       const double x_slope = std::abs((commanded_.orientation * Eigen::Vector3d::UnitX()).z());
@@ -1411,14 +1412,10 @@ void RobustController::tickLift(double t) {
       liftTheRest(t);
       return;
     }
-    case kLiftSetDown: {
+    case kLiftSetDown:
       commanded_ = lift_start_;
-      const Pose target = regrasp_target_;
-      enter(Phase::kCentre, t);
-      ++status_.counters.centring_moves;
-      startRegrasp(RegraspReason::kCentre, target, t);
+      startCentring(regrasp_target_, t);
       return;
-    }
     default:  // kLiftRest
       commanded_ = motion_.target();
       enter(Phase::kEvaluate, t);

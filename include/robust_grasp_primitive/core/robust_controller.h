@@ -293,6 +293,9 @@ class RobustController : public GraspController {
   double liftFingerTarget(int f) const;
   void notePeakForce(int f, double torque_nm);
   void startRegrasp(RegraspReason why, const Pose& reposition, double t);
+  /// A centring move (along the closing axis after a close, or along X for the balance): the
+  /// centre phase, counted, then a regrasp to `target` (by value: it may be regrasp_target_).
+  void startCentring(Pose target, double t);
   /// After a failed attempt: start again from the goal's start pose if the budget allows
   /// (max_grasp_restarts); false when it is spent.
   bool restartFromStart(double t);
