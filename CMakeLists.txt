@@ -281,6 +281,7 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(tests bridge_fault_test)
   add_rostest(test/ros/bridge_hz.test DEPENDENCIES grasp_sim lcm_bridge)
   add_rostest(test/ros/bridge_malformed.test DEPENDENCIES lcm_bridge bridge_fault_test)
+  add_rostest(test/ros/bridge_commands.test DEPENDENCIES lcm_bridge bridge_fault_test)
   add_rostest(test/ros/bridge_staleness.test DEPENDENCIES grasp_sim lcm_bridge bridge_fault_test)
   add_rostest(test/ros/bridge_lockstep.test DEPENDENCIES grasp_sim lcm_bridge bridge_fault_test)
   # The callback queue of lcm_bridge and grasp_primitive_node (inline_callback_queue.h).

@@ -1,4 +1,5 @@
-// rostest node for lcm_bridge: malformed LCM packets, staleness on pause/resume, lockstep.
+// rostest node for lcm_bridge: malformed LCM packets, staleness on pause/resume, lockstep,
+// what the bridge puts on LCM for a command.
 // Each .test file picks its cases with --gtest_filter and gives ~lcm_url (its own port).
 #include <algorithm>
 #include <atomic>
@@ -28,6 +29,7 @@
 #include "robust_grasp_primitive/lcm/channels.h"
 #include "robust_grasp_primitive/lcm/codec.h"
 #include "robust_grasp_primitive/lcm/conversions.h"
+#include "robust_grasp_primitive/lcm/subscribe.h"
 #include "robust_grasp_primitive/ros/conversions.h"
 #include "robust_grasp_primitive/ros/lcm_bridge.h"
 
@@ -496,6 +498,117 @@ TEST(BridgeLockstep, CommandsAnsweringEveryStateKeepTheSimFromTimingOut) {
   EXPECT_EQ(obs.status(commands).number("hand_commands_refused"), 0);
   std::printf("lockstep: sim advanced %.2f s in ~3 s of wall time, %lld states answered\n",
               sim_advanced_s, static_cast<long long>(answered.load()));
+}
+
+// ---------------------------------------------------------------------------------------------
+namespace {
+
+/// Every HAND_COMMAND and WRIST_COMMAND on the test's LCM, decoded, in arrival order.
+class LcmCommandLog {
+ public:
+  explicit LcmCommandLog(const std::string& url) : lcm_(url) {
+    if (!lcm_.good()) return;
+    lio::subscribeMethod<LcmCommandLog, &LcmCommandLog::onHand>(lcm_, lio::kChannelHandCommand,
+                                                               this);
+    lio::subscribeMethod<LcmCommandLog, &LcmCommandLog::onWrist>(lcm_, lio::kChannelWristCommand,
+                                                                this);
+  }
+  bool good() { return lcm_.good(); }
+  /// Handles LCM until `condition` holds or `timeout_s` of wall time has passed.
+  bool handleUntil(const std::function<bool()>& condition, double timeout_s) {
+    const double deadline = now() + timeout_s;
+    while (!condition() && now() < deadline && ros::ok()) lcm_.handleTimeout(5);
+    return condition();
+  }
+  std::vector<rgp_lcm::hand_command_t> hand;
+  std::vector<rgp_lcm::wrist_command_t> wrist;
+  int decode_failures = 0;
+
+ private:
+  void onHand(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    rgp_lcm::hand_command_t m;
+    if (lio::decode(rbuf->data, rbuf->data_size, &m).empty()) hand.push_back(m);
+    else ++decode_failures;
+  }
+  void onWrist(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    rgp_lcm::wrist_command_t m;
+    if (lio::decode(rbuf->data, rbuf->data_size, &m).empty()) wrist.push_back(m);
+    else ++decode_failures;
+  }
+  lcm::LCM lcm_;
+};
+
+rgp::HandCommandStamped holdCommand(double spread_rad) {
+  rgp::HandCommandStamped c;
+  c.finger_mode = {rgp::HandCommandStamped::FINGER_HOLD, rgp::HandCommandStamped::FINGER_HOLD,
+                   rgp::HandCommandStamped::FINGER_HOLD};
+  c.finger_position_rad = {0.0, 0.0, 0.0};
+  c.finger_velocity_rad_s = {0.0, 0.0, 0.0};
+  c.finger_torque_limit_nm = {0.0, 0.0, 0.0};
+  c.spread_mode = rgp::HandCommandStamped::SPREAD_POSITION;
+  c.spread_position_rad = spread_rad;
+  return c;
+}
+
+}  // namespace
+
+// The bridge's own part of a command's way to LCM (the field mapping itself is the codec's and
+// fuzz_lcm_decode's): the utime is the sender's stamp, or without one the latest state seen
+// (none here: 0); lockstep_answer, the mark of one control tick's batch, is passed on as sent;
+// a refused command puts nothing on LCM. No sim: nothing else publishes commands.
+TEST(BridgeCommands, StampAndBatchMarkReachLcmAsSentAndARefusedCommandSendsNothing) {
+  LcmCommandLog log(lcmUrl());
+  ASSERT_TRUE(log.good()) << "LCM could not be opened on " << lcmUrl();
+  ros::NodeHandle nh;
+  ros::Publisher hand_pub =
+      nh.advertise<rgp::HandCommandStamped>(rio::kHandCommandTopic, rio::kCommandQueueSize);
+  ros::Publisher wrist_pub =
+      nh.advertise<rgp::WristCommandStamped>(rio::kWristCommandTopic, rio::kCommandQueueSize);
+  const double connect_deadline = now() + kStartupTimeoutS;
+  while ((hand_pub.getNumSubscribers() == 0 || wrist_pub.getNumSubscribers() == 0) &&
+         now() < connect_deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GT(hand_pub.getNumSubscribers(), 0u) << "the bridge did not subscribe to hand/command";
+  ASSERT_GT(wrist_pub.getNumSubscribers(), 0u) << "the bridge did not subscribe to wrist/command";
+
+  // One tick's batch, stamped 1.234 s.
+  const uint8_t batch = rgp::HandCommandStamped::ANSWER_HAND | rgp::HandCommandStamped::ANSWER_WRIST;
+  rgp::HandCommandStamped hand = holdCommand(0.1);
+  hand.header.stamp = ros::Time(1, 234000000);
+  hand.lockstep_answer = batch;
+  rgp::WristCommandStamped wrist;
+  wrist.header.stamp = hand.header.stamp;
+  wrist.header.frame_id = "world";
+  wrist.mode = rgp::WristCommandStamped::HOLD;
+  wrist.target_pose.orientation.w = 1.0;
+  wrist.lockstep_answer = batch;
+  // Refused (two fingers), then an unstamped command alone (lockstep_answer 0).
+  rgp::HandCommandStamped refused = holdCommand(0.2);
+  refused.finger_mode.pop_back();
+  rgp::HandCommandStamped alone = holdCommand(0.3);
+  hand_pub.publish(hand);
+  wrist_pub.publish(wrist);
+  hand_pub.publish(refused);
+  hand_pub.publish(alone);
+
+  ASSERT_TRUE(log.handleUntil([&] { return log.hand.size() >= 2 && log.wrist.size() >= 1; },
+                              kEventTimeoutS))
+      << log.hand.size() << " HAND_COMMAND and " << log.wrist.size()
+      << " WRIST_COMMAND packets arrived; 2 and 1 were sent";
+  log.handleUntil([] { return false; }, 0.2);  // anything more that would come
+  EXPECT_EQ(log.decode_failures, 0);
+  ASSERT_EQ(log.hand.size(), 2u) << "the refused hand command reached LCM";
+  ASSERT_EQ(log.wrist.size(), 1u);
+  EXPECT_EQ(log.hand[0].utime, 1234000);
+  EXPECT_EQ(static_cast<int>(log.hand[0].lockstep_answer), static_cast<int>(batch));
+  EXPECT_DOUBLE_EQ(log.hand[0].spread_position_rad, 0.1);
+  EXPECT_EQ(log.wrist[0].utime, 1234000);
+  EXPECT_EQ(static_cast<int>(log.wrist[0].lockstep_answer), static_cast<int>(batch));
+  EXPECT_EQ(static_cast<int>(log.wrist[0].mode), static_cast<int>(rgp_lcm::wrist_command_t::HOLD));
+  EXPECT_DOUBLE_EQ(log.hand[1].spread_position_rad, 0.3) << "not the command sent after the refused one";
+  EXPECT_EQ(log.hand[1].utime, 0) << "an unstamped command with no state seen yet answers 0";
+  EXPECT_EQ(static_cast<int>(log.hand[1].lockstep_answer), 0);
 }
 
 int main(int argc, char** argv) {
