@@ -61,6 +61,16 @@ double now() {
   return std::chrono::duration<double>(SteadyClock::now().time_since_epoch()).count();
 }
 
+/// Polls `condition` every 1 ms of wall time until it holds or `timeout_s` has passed.
+bool waitFor(const std::function<bool()>& condition, double timeout_s) {
+  const double deadline = now() + timeout_s;
+  while (now() < deadline && ros::ok()) {
+    if (condition()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return condition();
+}
+
 struct StreamStatus {
   int level = -1;
   std::map<std::string, std::string> values;
@@ -106,15 +116,6 @@ class BridgeObserver {
 
   /// Called in a spinner thread for every /hand/joint_states.
   std::function<void(const sensor_msgs::JointState&)> on_joint_state;
-
-  bool waitFor(const std::function<bool()>& condition, double timeout_s) {
-    const double deadline = now() + timeout_s;
-    while (now() < deadline && ros::ok()) {
-      if (condition()) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
-    return condition();
-  }
 
   StreamStatus status(const std::string& name) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -243,8 +244,8 @@ TEST(BridgeMalformed, DropsAndCountsBadPacketsOnEveryChannelAndStaysAlive) {
   BridgeObserver obs;
   lcm::LCM lcm(lcmUrl());
   ASSERT_TRUE(lcm.good());
-  ASSERT_TRUE(obs.waitFor([&] { return obs.status(diagName(lio::kChannelWristFt)).level >= 0; },
-                          kStartupTimeoutS))
+  ASSERT_TRUE(waitFor([&] { return obs.status(diagName(lio::kChannelWristFt)).level >= 0; },
+                      kStartupTimeoutS))
       << "no /diagnostics from lcm_bridge";
 
   const int64_t t0 = 1000000;
@@ -299,12 +300,12 @@ TEST(BridgeMalformed, DropsAndCountsBadPacketsOnEveryChannelAndStaysAlive) {
     for (const ChannelPackets& c : channels) {
       lcm.publish(c.channel, c.valid.data(), static_cast<unsigned int>(c.valid.size()));
     }
-    obs.waitFor(all_through, 0.05);
+    waitFor(all_through, 0.05);
   }
   EXPECT_TRUE(all_through()) << "the bridge stopped republishing after malformed packets";
 
   for (const ChannelPackets& c : channels) {
-    const bool counted = obs.waitFor(
+    const bool counted = waitFor(
         [&] {
           const StreamStatus st = obs.status(diagName(c.channel));
           return st.number("decode_failures") == failures_before[c.channel] + sent_bad[c.channel] &&
@@ -349,7 +350,7 @@ TEST(BridgeMalformed, DatagramsThatAreNoLcmMessageAreCountedAndDropped) {
   const std::string url = lcmUrl();
   ASSERT_EQ(url.rfind("udpm://", 0), 0u) << "this case needs a udpm:// URL";
   const std::string receive = "lcm_bridge: LCM receive";
-  ASSERT_TRUE(obs.waitFor([&] { return obs.status(receive).level >= 0; }, kStartupTimeoutS))
+  ASSERT_TRUE(waitFor([&] { return obs.status(receive).level >= 0; }, kStartupTimeoutS))
       << "no '" << receive << "' status on /diagnostics";
   const double before = obs.status(receive).number("unreadable_datagrams");
   ASSERT_FALSE(std::isnan(before));
@@ -363,7 +364,7 @@ TEST(BridgeMalformed, DatagramsThatAreNoLcmMessageAreCountedAndDropped) {
     ASSERT_TRUE(sendRawDatagram(url, b));
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  const bool counted = obs.waitFor(
+  const bool counted = waitFor(
       [&] {
         return obs.status(receive).number("unreadable_datagrams") ==
                before + static_cast<double>(bad.size());
@@ -379,7 +380,7 @@ TEST(BridgeMalformed, DatagramsThatAreNoLcmMessageAreCountedAndDropped) {
   const double deadline = now() + kEventTimeoutS;
   while (obs.packets(lio::kChannelWristFt) == packets_before && now() < deadline && ros::ok()) {
     lcm.publish(lio::kChannelWristFt, valid.data(), static_cast<unsigned int>(valid.size()));
-    obs.waitFor([&] { return obs.packets(lio::kChannelWristFt) > packets_before; }, 0.05);
+    waitFor([&] { return obs.packets(lio::kChannelWristFt) > packets_before; }, 0.05);
   }
   EXPECT_GT(obs.packets(lio::kChannelWristFt), packets_before);
 }
@@ -401,7 +402,7 @@ TEST(BridgeStaleness, PauseGivesErrorWithinThreePeriodsAndResumeRecovers) {
     }
     return true;
   };
-  ASSERT_TRUE(obs.waitFor(all_ok, kStartupTimeoutS)) << "the sim's streams never became fresh";
+  ASSERT_TRUE(waitFor(all_ok, kStartupTimeoutS)) << "the sim's streams never became fresh";
 
   // The bounds below are a few milliseconds; one late wake-up of a thread on a loaded 2-core
   // VM can exceed them. So up to kAttempts PAUSE / RESUME cycles, and every stream must meet
@@ -416,7 +417,7 @@ TEST(BridgeStaleness, PauseGivesErrorWithinThreePeriodsAndResumeRecovers) {
     ASSERT_TRUE(srv.response.success) << srv.response.message;
 
     double ok_changed = 0.0;
-    ASSERT_TRUE(obs.waitFor([&] { return !obs.sensorsOk(&ok_changed); }, kEventTimeoutS))
+    ASSERT_TRUE(waitFor([&] { return !obs.sensorsOk(&ok_changed); }, kEventTimeoutS))
         << "/hand/sensors_ok stayed true after PAUSE";
     // Let the last packets in flight arrive; then judge each stream from its very last packet.
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -426,7 +427,7 @@ TEST(BridgeStaleness, PauseGivesErrorWithinThreePeriodsAndResumeRecovers) {
       ASSERT_GT(last_packet, 0.0) << c;
       // The first ERROR after the PAUSE was sent (not after the last packet: the two arrive on
       // different connections, and a lagging spinner may take the ERROR first).
-      ASSERT_TRUE(obs.waitFor(
+      ASSERT_TRUE(waitFor(
           [&] { return obs.firstErrorSince(diagName(c), pause_sent).level >= 0; }, kEventTimeoutS))
           << c << ": no ERROR on /diagnostics after PAUSE";
       const StreamStatus err = obs.firstErrorSince(diagName(c), pause_sent);
@@ -445,7 +446,7 @@ TEST(BridgeStaleness, PauseGivesErrorWithinThreePeriodsAndResumeRecovers) {
           attempt, c.c_str(), timeout * 1e3, age * 1e3, (timeout + kDetectionSlackS) * 1e3,
           observed * 1e3, (timeout + kObservationSlackS) * 1e3, ok ? "" : ": over");
     }
-    EXPECT_TRUE(obs.waitFor(
+    EXPECT_TRUE(waitFor(
         [&] { return obs.status("lcm_bridge: simulator").values["status"] == "PAUSED"; },
         kEventTimeoutS));
 
@@ -453,7 +454,7 @@ TEST(BridgeStaleness, PauseGivesErrorWithinThreePeriodsAndResumeRecovers) {
     ASSERT_TRUE(control.call(srv));
     ASSERT_TRUE(srv.response.success) << srv.response.message;
     // A realtime sim with 3 ms stale limits can flap on a loaded machine: wait as at start-up.
-    EXPECT_TRUE(obs.waitFor(all_ok, kStartupTimeoutS)) << "streams did not recover after RESUME";
+    EXPECT_TRUE(waitFor(all_ok, kStartupTimeoutS)) << "streams did not recover after RESUME";
     EXPECT_TRUE(obs.sensorsOk());
   }
   EXPECT_TRUE(within) << "in none of " << kAttempts
@@ -477,18 +478,16 @@ TEST(BridgeLockstep, CommandsAnsweringEveryStateKeepTheSimFromTimingOut) {
   };
   const std::string sim = "lcm_bridge: simulator";
   const std::string commands = "lcm_bridge: commands";
-  ASSERT_TRUE(
-      obs.waitFor([&] { return obs.status(commands).number("hand_commands_forwarded") > 50; },
-                  kStartupTimeoutS))
+  ASSERT_TRUE(waitFor([&] { return obs.status(commands).number("hand_commands_forwarded") > 50; },
+                      kStartupTimeoutS))
       << "commands are not reaching the bridge";
-  ASSERT_TRUE(
-      obs.waitFor([&] { return obs.status(sim).values["lockstep"] == "true"; }, kEventTimeoutS))
+  ASSERT_TRUE(waitFor([&] { return obs.status(sim).values["lockstep"] == "true"; }, kEventTimeoutS))
       << "the sim is not in lockstep";
   // Time outs before this node was connected do not count; from now on every state is answered.
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   const StreamStatus before = obs.status(sim);
   std::this_thread::sleep_for(std::chrono::seconds(3));
-  ASSERT_TRUE(obs.waitFor(
+  ASSERT_TRUE(waitFor(
       [&] { return obs.status(sim).received_at_s > before.received_at_s + 2.9; }, kEventTimeoutS));
   const StreamStatus after = obs.status(sim);
   const double sim_advanced_s = after.number("sim_time_s") - before.number("sim_time_s");
@@ -509,9 +508,9 @@ class LcmCommandLog {
   explicit LcmCommandLog(const std::string& url) : lcm_(url) {
     if (!lcm_.good()) return;
     lio::subscribeMethod<LcmCommandLog, &LcmCommandLog::onHand>(lcm_, lio::kChannelHandCommand,
-                                                               this);
-    lio::subscribeMethod<LcmCommandLog, &LcmCommandLog::onWrist>(lcm_, lio::kChannelWristCommand,
                                                                 this);
+    lio::subscribeMethod<LcmCommandLog, &LcmCommandLog::onWrist>(lcm_, lio::kChannelWristCommand,
+                                                                 this);
   }
   bool good() { return lcm_.good(); }
   /// Handles LCM until `condition` holds or `timeout_s` of wall time has passed.
@@ -525,29 +524,25 @@ class LcmCommandLog {
   int decode_failures = 0;
 
  private:
-  void onHand(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    rgp_lcm::hand_command_t m;
-    if (lio::decode(rbuf->data, rbuf->data_size, &m).empty()) hand.push_back(m);
-    else ++decode_failures;
+  template <class T>
+  void append(const lcm::ReceiveBuffer* rbuf, std::vector<T>* decoded) {
+    T m;
+    if (lio::decode(rbuf->data, rbuf->data_size, &m).empty())
+      decoded->push_back(m);
+    else
+      ++decode_failures;
   }
-  void onWrist(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    rgp_lcm::wrist_command_t m;
-    if (lio::decode(rbuf->data, rbuf->data_size, &m).empty()) wrist.push_back(m);
-    else ++decode_failures;
-  }
+  void onHand(const lcm::ReceiveBuffer* rbuf, const std::string&) { append(rbuf, &hand); }
+  void onWrist(const lcm::ReceiveBuffer* rbuf, const std::string&) { append(rbuf, &wrist); }
   lcm::LCM lcm_;
 };
 
-rgp::HandCommandStamped holdCommand(double spread_rad) {
-  rgp::HandCommandStamped c;
-  c.finger_mode = {rgp::HandCommandStamped::FINGER_HOLD, rgp::HandCommandStamped::FINGER_HOLD,
-                   rgp::HandCommandStamped::FINGER_HOLD};
-  c.finger_position_rad = {0.0, 0.0, 0.0};
-  c.finger_velocity_rad_s = {0.0, 0.0, 0.0};
-  c.finger_torque_limit_nm = {0.0, 0.0, 0.0};
-  c.spread_mode = rgp::HandCommandStamped::SPREAD_POSITION;
+/// Fingers held, spread driven to `spread_rad` (which tells the commands apart); unstamped.
+rgp::HandCommandStamped handCommand(double spread_rad) {
+  rgp::HandCommand c;
+  c.spread_mode = rgp::HandCommand::SpreadMode::kPosition;
   c.spread_position_rad = spread_rad;
-  return c;
+  return rio::ToRos(c);
 }
 
 }  // namespace
@@ -564,29 +559,26 @@ TEST(BridgeCommands, StampAndBatchMarkReachLcmAsSentAndARefusedCommandSendsNothi
       nh.advertise<rgp::HandCommandStamped>(rio::kHandCommandTopic, rio::kCommandQueueSize);
   ros::Publisher wrist_pub =
       nh.advertise<rgp::WristCommandStamped>(rio::kWristCommandTopic, rio::kCommandQueueSize);
-  const double connect_deadline = now() + kStartupTimeoutS;
-  while ((hand_pub.getNumSubscribers() == 0 || wrist_pub.getNumSubscribers() == 0) &&
-         now() < connect_deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  waitFor([&] { return hand_pub.getNumSubscribers() > 0 && wrist_pub.getNumSubscribers() > 0; },
+          kStartupTimeoutS);
   ASSERT_GT(hand_pub.getNumSubscribers(), 0u) << "the bridge did not subscribe to hand/command";
   ASSERT_GT(wrist_pub.getNumSubscribers(), 0u) << "the bridge did not subscribe to wrist/command";
 
   // One tick's batch, stamped 1.234 s.
-  const uint8_t batch = rgp::HandCommandStamped::ANSWER_HAND | rgp::HandCommandStamped::ANSWER_WRIST;
-  rgp::HandCommandStamped hand = holdCommand(0.1);
+  const uint8_t batch =
+      rgp::HandCommandStamped::ANSWER_HAND | rgp::HandCommandStamped::ANSWER_WRIST;
+  rgp::HandCommandStamped hand = handCommand(0.1);
   hand.header.stamp = ros::Time(1, 234000000);
   hand.lockstep_answer = batch;
-  rgp::WristCommandStamped wrist;
+  // A hold, in the bridge's default world frame.
+  rgp::WristCommandStamped wrist =
+      rio::ToRos(rgp::WristCommand{}, rio::LcmBridgeOptions{}.world_frame);
   wrist.header.stamp = hand.header.stamp;
-  wrist.header.frame_id = "world";
-  wrist.mode = rgp::WristCommandStamped::HOLD;
-  wrist.target_pose.orientation.w = 1.0;
   wrist.lockstep_answer = batch;
   // Refused (two fingers), then an unstamped command alone (lockstep_answer 0).
-  rgp::HandCommandStamped refused = holdCommand(0.2);
+  rgp::HandCommandStamped refused = handCommand(0.2);
   refused.finger_mode.pop_back();
-  rgp::HandCommandStamped alone = holdCommand(0.3);
+  rgp::HandCommandStamped alone = handCommand(0.3);
   hand_pub.publish(hand);
   wrist_pub.publish(wrist);
   hand_pub.publish(refused);
@@ -606,7 +598,8 @@ TEST(BridgeCommands, StampAndBatchMarkReachLcmAsSentAndARefusedCommandSendsNothi
   EXPECT_EQ(log.wrist[0].utime, 1234000);
   EXPECT_EQ(static_cast<int>(log.wrist[0].lockstep_answer), static_cast<int>(batch));
   EXPECT_EQ(static_cast<int>(log.wrist[0].mode), static_cast<int>(rgp_lcm::wrist_command_t::HOLD));
-  EXPECT_DOUBLE_EQ(log.hand[1].spread_position_rad, 0.3) << "not the command sent after the refused one";
+  EXPECT_DOUBLE_EQ(log.hand[1].spread_position_rad, 0.3)
+      << "not the command sent after the refused one";
   EXPECT_EQ(log.hand[1].utime, 0) << "an unstamped command with no state seen yet answers 0";
   EXPECT_EQ(static_cast<int>(log.hand[1].lockstep_answer), 0);
 }

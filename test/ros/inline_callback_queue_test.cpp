@@ -6,8 +6,8 @@
 // adds: a message delivered while nothing runs or waits is handled in the delivering thread,
 // before publish() returns (intra-process here; roscpp's network thread across processes).
 #include <atomic>
-#include <cstdio>
 #include <chrono>
+#include <cstdio>
 #include <mutex>
 #include <string>
 #include <thread>
